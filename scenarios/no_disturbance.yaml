@@ -1,0 +1,3 @@
+# No wind, exact model (thesis §4.1.4 "No disturbance").
+description: "no wind, exact model"
+seed: 0

@@ -1,0 +1,4 @@
+# Wind of eq. 4.4 blowing at theta = 60 deg about world z (0: +x along the wall; 90: +y into it).
+description: "wind at 60 deg"
+seed: 60
+wind: {enabled: true, angle_deg: 60}

@@ -1,0 +1,139 @@
+"""MakeClosedLoop: the thesis's block diagram (Fig. 1.3, Fig. 3.3) wired as one Drake Diagram.
+
+This is the only place where blocks are connected::
+
+    trajectory --p_WD, v_WD--> controller --w_cmd--> hexarotor (plant, rotors, propellers, wall)
+    wind --spatial_force--> hexarotor           hexarotor --state--> controller, observer
+    hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
+    hexarotor --contact_results--> interaction_sensor (truth F_inte)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, VectorLogSink
+
+from hexsep.allocation import hexarotor_allocation
+from hexsep.scenario import Scenario
+from hexsep.systems.contact_sensor import InteractionSensor
+from hexsep.systems.hexarotor import HexarotorPlant
+from hexsep.systems.impedance_controller import ImpedanceController
+from hexsep.systems.separator import DisturbanceSeparator
+from hexsep.systems.trajectory import TrajectorySource, phase_start_times
+from hexsep.systems.wind import WindSource
+from hexsep.systems.wrench_observer import WrenchObserver
+
+# Signals logged at the separation rate: name -> (subsystem, output port).
+LOGGED_SIGNALS = {
+    "state": ("hexarotor", "state"),
+    "p_WD": ("trajectory", "p_WD"),
+    "flight_phase": ("trajectory", "phase"),
+    "wrench_obse": ("observer", "wrench_hat"),
+    "wrench_inte": ("interaction_sensor", "interaction_wrench"),
+    "F_aero_W": ("wind", "F_aero_W"),
+    "F_inte_hat": ("separator", "F_inte_hat"),
+    "F_aero_hat": ("separator", "F_aero_hat"),
+    "phase": ("separator", "phase"),
+    "rotor_speeds": ("hexarotor", "rotor_speeds"),
+}
+
+
+@dataclass
+class ClosedLoop:
+    """The built diagram and handles a run needs."""
+
+    diagram: Diagram
+    scenario: Scenario
+    hexarotor: HexarotorPlant
+    loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+    visualizers: list = field(default_factory=list)
+
+    def subsystem(self, name: str):
+        return self.diagram.GetSubsystemByName(name)
+
+    def end_time(self) -> float:
+        """Simulated duration [s]: the scenario's, or the whole trajectory when it is 0."""
+        if self.scenario.duration > 0:
+            return self.scenario.duration
+        return float(phase_start_times(self.scenario.trajectory)[-1])
+
+
+def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
+    """Builds the closed loop of ``scenario``; adds Meshcat visualisation when ``meshcat`` is given."""
+    s = scenario
+    h = s.hexarotor
+    period = s.controller.period
+    builder = DiagramBuilder()
+    hexarotor = builder.AddNamedSystem("hexarotor", HexarotorPlant(
+        params=h, wall=s.wall, plant_config=s.plant, control_period=period,
+    ))
+    M_model = hexarotor_allocation(h, s.controller_tilt_deg)
+    w_hover = hexarotor.hover_speeds()
+    trajectory = builder.AddNamedSystem("trajectory", TrajectorySource(
+        s.trajectory, p_WE0=h.p_BE, wall_y=s.wall.position_y,
+    ))
+    wind = builder.AddNamedSystem("wind", WindSource(
+        s.wind, body_index=hexarotor.body().index(), seed=s.seed,
+    ))
+    c = s.controller
+    controller = builder.AddNamedSystem("controller", ImpedanceController(
+        M_model=M_model, mass=h.mass, inertia=h.inertia_matrix, p_BE=h.p_BE,
+        stiffness_translation=c.stiffness_translation, damping_translation=c.damping_translation,
+        stiffness_rotation=c.stiffness_rotation, damping_rotation=c.damping_rotation,
+        w_min=h.rotor_speed_min, w_max=h.rotor_speed_max, period=period, w_initial=w_hover,
+    ))
+    observer = builder.AddNamedSystem("observer", WrenchObserver(
+        M_model=M_model, mass=h.mass, inertia=h.inertia_matrix, gain=s.observer.gain,
+        period=period,
+    ))
+    sp = s.separation
+    starts = phase_start_times(s.trajectory)
+    separator = builder.AddNamedSystem("separator", DisturbanceSeparator(
+        method=sp.method, seed=s.seed, sample_period=sp.sample_period,
+        hover_start=float(starts[1]), calibration_duration=sp.calibration_duration,
+        trigger=sp.trigger, contact_threshold=sp.contact_threshold,
+        scheduled_time=sp.scheduled_time,
+    ))
+    sensor = builder.AddNamedSystem("interaction_sensor", InteractionSensor(
+        tip_geometry=hexarotor.tip_geometry_id(), body_index=hexarotor.body().index(),
+    ))
+
+    connect = builder.Connect
+    connect(trajectory.GetOutputPort("p_WD"), controller.GetInputPort("p_WD"))
+    connect(trajectory.GetOutputPort("v_WD"), controller.GetInputPort("v_WD"))
+    connect(hexarotor.GetOutputPort("state"), controller.GetInputPort("plant_state"))
+    connect(controller.GetOutputPort("rotor_speed_command"),
+            hexarotor.GetInputPort("rotor_speed_command"))
+    connect(wind.GetOutputPort("spatial_force"), hexarotor.GetInputPort("external_spatial_force"))
+    connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
+    connect(hexarotor.GetOutputPort("rotor_speeds"), observer.GetInputPort("rotor_speeds"))
+    connect(observer.GetOutputPort("force_hat"), separator.GetInputPort("F_obse"))
+    connect(hexarotor.GetOutputPort("contact_results"), sensor.GetInputPort("contact_results"))
+    connect(hexarotor.GetOutputPort("state"), sensor.GetInputPort("plant_state"))
+    if c.feedforward:
+        zero_torque = builder.AddNamedSystem("zero_torque", ConstantVectorSource(np.zeros(3)))
+        feedforward = builder.AddNamedSystem("feedforward_mux", Multiplexer([3, 3]))
+        connect(zero_torque.get_output_port(), feedforward.get_input_port(0))
+        connect(separator.GetOutputPort("F_aero_hat"), feedforward.get_input_port(1))
+        connect(feedforward.get_output_port(), controller.GetInputPort("feedforward_wrench"))
+
+    loggers = {}
+    for name, (system_name, port_name) in LOGGED_SIGNALS.items():
+        port = builder.GetSubsystemByName(system_name).GetOutputPort(port_name)
+        logger = builder.AddNamedSystem(
+            f"log_{name}", VectorLogSink(port.size(), publish_period=sp.sample_period)
+        )
+        connect(port, logger.get_input_port())
+        loggers[name] = logger
+
+    visualizers = []
+    if meshcat is not None:
+        from hexsep.visualization import AddVisualization
+
+        visualizers = AddVisualization(builder, hexarotor, meshcat=meshcat)
+    diagram = builder.Build()
+    diagram.set_name("hexsep_closed_loop")
+    return ClosedLoop(diagram, scenario, hexarotor, loggers, visualizers)

@@ -1,0 +1,228 @@
+"""Scenarios: typed dataclasses loaded from ``scenarios/*.yaml`` with Drake's ``yaml_load_typed``.
+
+A scenario file lists only what differs from the defaults below; unknown keys
+are errors. ``LoadScenario`` resolves a name (``wind_45``) or a file, applies
+command-line overrides (YAML snippets, later ones win) and validates every
+field before anything is built, so bad input never reaches the simulator.
+"""
+
+
+import hashlib
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from hexsep.params import (
+    ConfigError,
+    HexarotorParams,
+    WallParams,
+    WindParams,
+    validate_hexarotor,
+    validate_wall,
+    validate_wind,
+)
+
+
+@dataclass
+class TrajectoryParams:
+    """Desired pose of the end-effector E over the thesis's phases (§4.1.3, Fig. 4.2)."""
+
+    hover_height: float = 1.0  # [m] z of E while hovering and in contact
+    hover_gap: float = 0.2  # [m] distance from E to the wall while hovering
+    takeoff_duration: float = 8.0  # [s] phase 1: origin -> hover point (quintic blend)
+    hover_duration: float = 10.0  # [s] phase 2: hover (separation state-1)
+    approach_duration: float = 4.0  # [s] phase 3: set point moves behind the wall
+    push_depth: float = 0.25  # [m] set point behind the wall; push ~ stiffness_y * depth
+    sinus1_duration: float = 15.0  # [s] phase 4 (calibration, state-2)
+    sinus1_amplitude: float = 0.3  # [m] x_d amplitude
+    sinus2_duration: float = 15.0  # [s] phase 5 (interaction, state-3)
+    sinus2_amplitude: float = 0.5  # [m]
+    sinus_frequency: float = 0.2  # [Hz] of both sinus phases
+    square_duration: float = 15.0  # [s] phase 6 (interaction, state-3)
+    square_amplitude: float = 0.6  # [m]
+    square_period: float = 5.0  # [s]
+
+
+@dataclass
+class ControllerParams:
+    """Impedance controller on E (§2.1, SPEC §3.5); gains in W for translation, B for rotation."""
+
+    period: float = 0.001  # [s] discrete update period (1 kHz)
+    stiffness_translation: list[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # [N/m]
+    damping_translation: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # [N s/m]
+    stiffness_rotation: list[float] = field(default_factory=lambda: [30.0, 30.0, 60.0])  # [N m/rad]
+    damping_rotation: list[float] = field(default_factory=lambda: [2.5, 2.5, 4.0])  # [N m s/rad]
+    feedforward: bool = False  # subtract the separator's F_aero_hat (wind) from the command
+
+
+@dataclass
+class ObserverParams:
+    """Momentum-based wrench observer (eq. 2.4-2.5)."""
+
+    gain: list[float] = field(default_factory=lambda: [15.0] * 6)  # K_0 diagonal (tau, F) [1/s]
+
+
+@dataclass
+class SeparationParams:
+    """Disturbance separation (§3.2, SPEC §3.7)."""
+
+    method: str = "thesis"  # a name in hexsep.separation.SEPARATION_METHODS
+    sample_period: float = 0.05  # [s] T_s, the thesis's 50 ms
+    calibration_duration: float = 15.0  # [s] length of state-2
+    trigger: str = "contact"  # "contact" (from the observed force) or "scheduled"
+    contact_threshold: float = 1.0  # [N] jump of F_obse along body +y over the hover baseline
+    scheduled_time: float = 0.0  # [s] start of calibration when trigger is "scheduled"
+
+
+@dataclass
+class Scenario:
+    """Everything one closed-loop run needs. Units on every line; see README's scenario table."""
+
+    name: str = "unnamed"
+    description: str = ""
+    seed: int = 0  # seeds the wind noise and FastICA
+    duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
+    model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
+    plant: MultibodyPlantConfig = field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.001, discrete_contact_approximation="lagged"
+        )
+    )
+    hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
+    wall: WallParams = field(default_factory=WallParams)
+    wind: WindParams = field(default_factory=WindParams)
+    trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    observer: ObserverParams = field(default_factory=ObserverParams)
+    separation: SeparationParams = field(default_factory=SeparationParams)
+
+    @property
+    def controller_tilt_deg(self) -> float:
+        """The rotor tilt [deg] the controller and observer build their M with."""
+        return self.model_tilt_deg if self.model_tilt_deg else self.hexarotor.tilt_deg
+
+
+def scenario_dir() -> Path:
+    """Where named scenarios live: ``$HEXSEP_SCENARIOS`` or the repository's ``scenarios/``."""
+    env = os.environ.get("HEXSEP_SCENARIOS")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def ScenarioNames() -> list[str]:
+    """Names of the scenarios in :func:`scenario_dir`, sorted."""
+    return sorted(p.stem for p in scenario_dir().glob("*.yaml"))
+
+
+def _load_yaml(data: str | None, filename: str | None, defaults: Scenario, what: str) -> Scenario:
+    try:
+        if filename is not None:
+            return yaml_load_typed(schema=Scenario, filename=filename, defaults=defaults)
+        return yaml_load_typed(schema=Scenario, data=data, defaults=defaults)
+    except RuntimeError as e:
+        raise ConfigError(f"{what}: {e}") from None
+
+
+def LoadScenario(
+    name: str | None = None,
+    *,
+    filename: str | Path | None = None,
+    overrides: list[str] | tuple[str, ...] = (),
+) -> Scenario:
+    """Loads, overrides and validates a scenario.
+
+    Args:
+        name: a scenario name from :func:`ScenarioNames` (default ``wind_45``).
+        filename: a YAML file instead of a name.
+        overrides: YAML snippets applied in order, e.g. ``"{wind: {angle_deg: 30}}"``.
+    Raises:
+        ConfigError: unknown scenario or key, or a value out of range (the message names it).
+    """
+    if filename is not None and name is not None:
+        raise ConfigError("give a scenario name or a scenario file, not both")
+    if filename is None:
+        name = name or "wind_45"
+        path = scenario_dir() / f"{name}.yaml"
+        if not path.is_file():
+            raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(ScenarioNames())}")
+    else:
+        path = Path(filename)
+        if not path.is_file():
+            raise ConfigError(f"scenario file {str(path)!r} does not exist")
+    scenario = _load_yaml(None, str(path), Scenario(name=path.stem), f"scenario file {path}")
+    if scenario.name == "unnamed":
+        scenario.name = path.stem
+    for snippet in overrides:
+        scenario = _load_yaml(snippet, None, scenario, f"override {snippet!r}")
+    ValidateScenario(scenario)
+    return scenario
+
+
+def ValidateScenario(s: Scenario) -> None:
+    """Raises ConfigError naming the first out-of-range field of ``s``."""
+    from hexsep.allocation import allocation_inverse, hexarotor_allocation
+
+    validate_hexarotor(s.hexarotor)
+    validate_wall(s.wall)
+    validate_wind(s.wind)
+    if not (math.isfinite(s.duration) and s.duration >= 0):
+        raise ConfigError(f"duration must be > 0 [s] (0 = whole trajectory), got {s.duration}")
+    if not (math.isfinite(s.plant.time_step) and s.plant.time_step > 0):
+        raise ConfigError(f"plant.time_step must be > 0 [s], got {s.plant.time_step}")
+    if s.model_tilt_deg and not 0.0 < s.model_tilt_deg < 90.0:
+        raise ConfigError(f"model_tilt_deg must lie in (0, 90) deg, got {s.model_tilt_deg}")
+    for label, tilt in [("hexarotor.tilt_deg", None), ("model_tilt_deg", s.controller_tilt_deg)]:
+        try:
+            allocation_inverse(hexarotor_allocation(s.hexarotor, tilt))
+        except ValueError as e:
+            raise ConfigError(f"{label}: {e}") from None
+    c = s.controller
+    if not (math.isfinite(c.period) and c.period > 0):
+        raise ConfigError(f"controller.period must be > 0 [s], got {c.period}")
+    for gains in ["stiffness_translation", "damping_translation", "stiffness_rotation",
+                  "damping_rotation"]:
+        values = getattr(c, gains)
+        if len(values) != 3 or not all(math.isfinite(v) and v >= 0 for v in values):
+            raise ConfigError(f"controller.{gains} must be 3 non-negative numbers, got {values}")
+    if len(s.observer.gain) != 6 or not all(math.isfinite(v) and v > 0 for v in s.observer.gain):
+        raise ConfigError(f"observer.gain must be 6 positive numbers [1/s], got {s.observer.gain}")
+    if max(s.observer.gain) * c.period >= 1.0:
+        raise ConfigError("observer.gain * controller.period must be < 1 for a stable observer")
+    t = s.trajectory
+    for name in ["takeoff_duration", "hover_duration", "approach_duration", "sinus1_duration",
+                 "sinus2_duration", "square_duration", "sinus_frequency", "square_period"]:
+        value = getattr(t, name)
+        if not (math.isfinite(value) and value >= 0):
+            raise ConfigError(f"trajectory.{name} must be >= 0, got {value}")
+    if t.square_period <= 0 or t.takeoff_duration <= 0:
+        raise ConfigError("trajectory.square_period and takeoff_duration must be > 0 [s]")
+    sp = s.separation
+    if not (math.isfinite(sp.sample_period) and sp.sample_period > 0):
+        raise ConfigError(f"separation.sample_period must be > 0 [s], got {sp.sample_period}")
+    if sp.trigger not in ("contact", "scheduled"):
+        raise ConfigError(f"separation.trigger must be 'contact' or 'scheduled', got {sp.trigger!r}")
+    if not (math.isfinite(sp.calibration_duration) and sp.calibration_duration > 0):
+        raise ConfigError("separation.calibration_duration must be > 0 [s]")
+    if not (math.isfinite(sp.contact_threshold) and sp.contact_threshold > 0):
+        raise ConfigError("separation.contact_threshold must be > 0 [N]")
+    from hexsep.separation import SEPARATION_METHODS
+
+    if sp.method not in SEPARATION_METHODS:
+        raise ConfigError(
+            f"separation.method {sp.method!r} unknown; known: {', '.join(SEPARATION_METHODS)}"
+        )
+
+
+def DumpScenario(s: Scenario) -> str:
+    """The fully resolved scenario as YAML (every field, defaults included)."""
+    return yaml_dump_typed(s, schema=Scenario)
+
+
+def ScenarioHash(s: Scenario) -> str:
+    """SHA-256 of the resolved scenario's YAML: equal hashes mean identical runs."""
+    return hashlib.sha256(DumpScenario(s).encode()).hexdigest()

@@ -1,0 +1,170 @@
+"""The hexarotor plant: MultibodyPlant + SceneGraph + Drake ``Propeller`` + rotors + wall.
+
+A small Diagram. The free rigid body B carries the visual model (hub, arms,
+six tilted rotor discs, end-effector rod and tip) and one collision
+geometry, the compliant sphere whose front point is the tip E. Drake's ``Propeller`` turns the
+rotors' u = |w| w into thrust k_f u along each rotor frame's z and drag moment
++-k_m u about it; an ``ExternallyAppliedSpatialForceMultiplexer`` merges those
+forces with the wind's before they reach the plant.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    Box,
+    Cylinder,
+    ProximityProperties,
+    SceneGraph,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    ExternallyAppliedSpatialForceMultiplexer,
+    MultibodyPlantConfig,
+    Propeller,
+    PropellerInfo,
+)
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from hexsep.allocation import NUM_ROTORS, hexarotor_allocation, rotor_poses
+from hexsep.params import HexarotorParams, WallParams
+from hexsep.systems.rotors import Rotors
+from hexsep.systems.wall import AddWall, HydroelasticFromKelvinVoigt
+
+_GREY = np.array([0.3, 0.3, 0.35, 1.0])
+_RED = np.array([0.8, 0.15, 0.1, 1.0])
+_BLUE = np.array([0.15, 0.3, 0.8, 0.6])
+_GREEN = np.array([0.1, 0.7, 0.2, 0.6])
+
+
+def hover_rotor_speeds(params: HexarotorParams, gravity: float = 9.81) -> np.ndarray:
+    """Rotor speeds [rad/s] that hold the level body still: sqrt(M^-1 (0, 0, 0, 0, 0, m g))."""
+    M = hexarotor_allocation(params)
+    u = np.linalg.solve(M, np.array([0.0, 0.0, 0.0, 0.0, 0.0, params.mass * gravity]))
+    return np.sign(u) * np.sqrt(np.abs(u))
+
+
+def _add_visuals(plant, body, params: HexarotorParams, X_BP: list[RigidTransform]) -> None:
+    plant.RegisterVisualGeometry(body, RigidTransform(), Cylinder(0.08, 0.04), "hub", _GREY)
+    for i, X in enumerate(X_BP):
+        p = X.translation()
+        azimuth = np.arctan2(p[1], p[0])
+        X_arm = RigidTransform(RotationMatrix.MakeZRotation(azimuth), p / 2)
+        plant.RegisterVisualGeometry(
+            body, X_arm, Box(params.arm_length, 0.02, 0.015), f"arm_{i}", _GREY
+        )
+        color = _RED if i in (0, 1) else _BLUE  # the front pair (toward +x) is red
+        plant.RegisterVisualGeometry(body, X, Cylinder(0.1, 0.005), f"rotor_{i}", color)
+    p_BE = params.p_BE
+    X_rod = RigidTransform(RotationMatrix.MakeXRotation(-np.pi / 2), p_BE / 2)
+    plant.RegisterVisualGeometry(body, X_rod, Cylinder(0.01, params.rod_length), "rod", _GREY)
+
+
+def _add_tip_collision(plant, body, params: HexarotorParams, wall: WallParams) -> None:
+    modulus, dissipation, _ = HydroelasticFromKelvinVoigt(
+        stiffness=wall.stiffness, damping=wall.damping, tip_radius=params.tip_radius,
+        nominal_force=wall.nominal_force,
+    )
+    props = ProximityProperties()
+    AddCompliantHydroelasticProperties(wall.tip_resolution, modulus, props)
+    props.AddProperty("material", "hunt_crossley_dissipation", dissipation)
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(wall.friction, wall.friction))
+    X_BTip = RigidTransform(params.p_BE - np.array([0.0, params.tip_radius, 0.0]))
+    tip = Sphere(params.tip_radius)
+    plant.RegisterCollisionGeometry(body, X_BTip, tip, "tip", props)
+    plant.RegisterVisualGeometry(body, X_BTip, tip, "tip_visual", _GREEN)
+
+
+class HexarotorPlant(Diagram):
+    """Hexarotor, rotors, propellers and the wall, in one Diagram.
+
+    .. pydrake_system::
+        name: HexarotorPlant
+        input_ports:
+        - rotor_speed_command
+        - external_spatial_force
+        output_ports:
+        - state
+        - rotor_speeds
+        - contact_results
+        - query_object
+        - body_poses
+
+    ``state`` is the free body's [q (quaternion w,x,y,z; p_WB), v (w_WB_W, v_WB_W)], 13.
+    """
+
+    def __init__(
+        self, *, params: HexarotorParams, wall: WallParams, plant_config: MultibodyPlantConfig,
+        control_period: float,
+    ):
+        super().__init__()
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+        plant.set_name("plant")
+        scene_graph.set_name("scene_graph")
+        inertia = SpatialInertia(
+            params.mass, np.zeros(3), UnitInertia(*(np.asarray(params.inertia) / params.mass))
+        )
+        body = plant.AddRigidBody("hexarotor", inertia)
+        X_BP = rotor_poses(params.arm_length, np.deg2rad(params.tilt_deg))
+        _add_visuals(plant, body, params, X_BP)
+        _add_tip_collision(plant, body, params, wall)
+        AddWall(plant, wall)
+        plant.Finalize()
+
+        w_hover = hover_rotor_speeds(params, -plant.gravity_field().gravity_vector()[2])
+        rotors = builder.AddNamedSystem("rotors", Rotors(
+            period=control_period, time_constant=params.motor_time_constant,
+            w_min=params.rotor_speed_min, w_max=params.rotor_speed_max, w_initial=w_hover,
+        ))
+        spin = [1.0, -1.0] * (NUM_ROTORS // 2)
+        infos = [
+            PropellerInfo(body.index(), X, params.thrust_ratio, s * params.moment_ratio)
+            for X, s in zip(X_BP, spin)
+        ]
+        propeller = builder.AddNamedSystem("propeller", Propeller(infos))
+        mux = builder.AddNamedSystem("force_mux", ExternallyAppliedSpatialForceMultiplexer(2))
+        builder.Connect(rotors.GetOutputPort("propeller_command"), propeller.get_command_input_port())
+        builder.Connect(plant.get_body_poses_output_port(), propeller.get_body_poses_input_port())
+        builder.Connect(propeller.get_spatial_forces_output_port(), mux.get_input_port(0))
+        builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
+
+        builder.ExportInput(rotors.GetInputPort("rotor_speed_command"), "rotor_speed_command")
+        builder.ExportInput(mux.get_input_port(1), "external_spatial_force")
+        builder.ExportOutput(plant.get_state_output_port(), "state")
+        builder.ExportOutput(rotors.GetOutputPort("rotor_speeds"), "rotor_speeds")
+        builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+        builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+        builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+        builder.BuildInto(self)
+
+        self._plant = plant
+        self._scene_graph = scene_graph
+        self._rotors = rotors
+        self._body = body
+        self._w_hover = w_hover
+        inspector = scene_graph.model_inspector()
+        self._tip_geometry = plant.GetCollisionGeometriesForBody(body)[0]
+        assert inspector.GetName(self._tip_geometry).endswith("tip")
+
+    def plant(self):
+        return self._plant
+
+    def scene_graph(self):
+        return self._scene_graph
+
+    def body(self):
+        return self._body
+
+    def tip_geometry_id(self):
+        """GeometryId of the tip sphere, the only collision geometry on the hexarotor."""
+        return self._tip_geometry
+
+    def hover_speeds(self) -> np.ndarray:
+        """Rotor speeds [rad/s] that hold the nominal plant in level hover."""
+        return self._w_hover.copy()

@@ -1,0 +1,84 @@
+"""Wind force on the body, eq. 4.4 with the rotation of eq. 4.5 corrected (SPEC §3.3)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from hexsep.params import WindParams
+
+
+def wind_direction(angle_deg: float) -> np.ndarray:
+    """Unit wind direction in W: R_z(theta) e_x = (cos theta, sin theta, 0)."""
+    theta = np.deg2rad(angle_deg)
+    return np.array([np.cos(theta), np.sin(theta), 0.0])
+
+
+def wind_noise(seed: int, k: int) -> float:
+    """The k-th standard-normal noise sample n_k of the scenario seeded ``seed``.
+
+    A counter-based generator (Philox keyed by the seed, counter k), so the
+    sample is a pure function of (seed, k): the same at any step size or restart.
+    """
+    bit_generator = np.random.Philox(key=int(seed) & (2**64 - 1), counter=int(k))
+    return float(np.random.Generator(bit_generator).standard_normal())
+
+
+def wind_force(t: float, noise: float, wind: WindParams) -> np.ndarray:
+    """F_aero_W [N] = R_z(theta) [A + B sin(2 pi f t) + C n, 0, 0]^T (eq. 4.4), zero if disabled."""
+    if not wind.enabled:
+        return np.zeros(3)
+    magnitude = (
+        wind.constant
+        + wind.sine_amplitude * np.sin(2 * np.pi * wind.sine_frequency * t)
+        + wind.noise_amplitude * noise
+    )
+    return magnitude * wind_direction(wind.angle_deg)
+
+
+class WindSource(LeafSystem):
+    """Wind pushing the body origin, as a spatial force for the plant and as a vector.
+
+    State: the current noise sample n_k, held for ``wind.noise_period``.
+
+    .. pydrake_system::
+        name: WindSource
+        output_ports:
+        - spatial_force
+        - F_aero_W
+    """
+
+    def __init__(self, wind: WindParams, *, body_index, seed: int):
+        super().__init__()
+        self._wind = wind
+        self._body_index = body_index
+        self._seed = seed
+        self._noise = self.DeclareDiscreteState(np.array([wind_noise(seed, 0)]))
+        self.DeclarePeriodicDiscreteUpdateEvent(wind.noise_period, 0.0, self._draw)
+        self.DeclareAbstractOutputPort(
+            "spatial_force",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial_force,
+        )
+        self.DeclareVectorOutputPort("F_aero_W", BasicVector(3), self._calc_force)
+
+    def _draw(self, context, discrete_state):
+        k = round(context.get_time() / self._wind.noise_period)
+        discrete_state.get_mutable_vector().SetAtIndex(0, wind_noise(self._seed, k))
+
+    def _force(self, context) -> np.ndarray:
+        noise = context.get_discrete_state_vector().GetAtIndex(0)
+        return wind_force(context.get_time(), noise, self._wind)
+
+    def _calc_force(self, context, output):
+        output.set_value(self._force(context))
+
+    def _calc_spatial_force(self, context, output):
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self._body_index
+        applied.p_BoBq_B = np.zeros(3)
+        applied.F_Bq_W = SpatialForce(np.zeros(3), self._force(context))
+        output.set_value([applied])
