@@ -35,7 +35,8 @@ class HexarotorParams:
     rotor_speed_max: float = 1200.0  # [rad/s]
     motor_time_constant: float = 0.02  # [s] first-order motor lag
     rod_length: float = 0.5  # [m] B origin to end-effector tip E, along body +y
-    tip_radius: float = 0.03  # [m] compliant contact sphere; its front point is E
+    tip_pad_width: float = 0.04  # [m] edge of the square compliant contact pad; its face is at E
+    tip_pad_thickness: float = 0.02  # [m] of the pad along the rod
 
     @property
     def inertia_matrix(self) -> np.ndarray:
@@ -53,7 +54,7 @@ class WallParams:
     """The wall at y = ``position_y``, and the thesis's Kelvin-Voigt contact it stands for.
 
     The wall is a rigid hydroelastic half-space; the tip is a compliant
-    sphere. ``stiffness`` and ``damping`` are the thesis's Kelvin-Voigt
+    square pad. ``stiffness`` and ``damping`` are the thesis's Kelvin-Voigt
     K and B (eq. 4.2); :func:`hexsep.systems.wall.HydroelasticFromKelvinVoigt`
     maps them to Drake's hydroelastic modulus and Hunt-Crossley dissipation.
     """
@@ -62,7 +63,6 @@ class WallParams:
     stiffness: float = 2260.0  # K [N/m] (eq. 4.2)
     damping: float = 123.0  # B [N s/m] (eq. 4.2), matched at nominal_force
     nominal_force: float = 5.0  # [N] push force at which B is matched
-    tip_resolution: float = 0.003  # [m] resolution hint of the tip sphere's tetrahedral mesh
     friction: float = 0.3  # Coulomb mu, static = dynamic [-] (thesis: viscous 0.1 N s/m)
 
 
@@ -91,7 +91,7 @@ def validate_hexarotor(p: HexarotorParams, prefix: str = "hexarotor") -> None:
     _check_positive(
         p,
         ["mass", "arm_length", "thrust_ratio", "moment_ratio", "motor_time_constant",
-         "rod_length", "tip_radius", "rotor_speed_max"],
+         "rod_length", "tip_pad_width", "tip_pad_thickness", "rotor_speed_max"],
         prefix,
     )
     if len(p.inertia) != 3 or not all(math.isfinite(v) and v > 0 for v in p.inertia):
@@ -109,7 +109,7 @@ def validate_hexarotor(p: HexarotorParams, prefix: str = "hexarotor") -> None:
 
 def validate_wall(w: WallParams, prefix: str = "wall") -> None:
     """Raises ConfigError naming the first field of ``w`` out of range."""
-    _check_positive(w, ["stiffness", "nominal_force", "tip_resolution"], prefix)
+    _check_positive(w, ["stiffness", "nominal_force"], prefix)
     if not (math.isfinite(w.damping) and w.damping >= 0):
         raise ConfigError(f"{prefix}.damping must be >= 0 [N s/m], got {w.damping}")
     if not (math.isfinite(w.friction) and w.friction >= 0):

@@ -20,6 +20,7 @@ from hexsep.separation.core import (
     separate,
     similarity_coefficients,
     unmix,
+    window_spectra,
 )
 from hexsep.separation.registry import SEPARATION_METHODS, make_separator, register_method
 from hexsep.separation.thesis import ThesisSeparator
@@ -40,4 +41,5 @@ __all__ = [
     "separate",
     "similarity_coefficients",
     "unmix",
+    "window_spectra",
 ]

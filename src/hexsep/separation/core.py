@@ -227,6 +227,19 @@ def similarity_coefficients(
     similarity : (k,) coefficients; the smallest marks the component common to both windows.
     window_length : N, the samples used from each window.
     """
+    spectrum_prio, spectrum_cali, window_length = window_spectra(S_prio, S_cali)
+    similarity = np.sqrt(np.mean((spectrum_prio - spectrum_cali) ** 2, axis=0))
+    return similarity, window_length
+
+
+def window_spectra(
+    S_prio: ArrayLike, S_cali: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """One-sided magnitude spectra |rfft| / N of the last N = min(n1, n2) samples of each window.
+
+    Returns (spectrum_prio (N // 2 + 1, k), spectrum_cali (N // 2 + 1, k), N); bin j is at
+    j / (N T_s) Hz. See :func:`similarity_coefficients`.
+    """
     S_prio = np.asarray(S_prio, dtype=float)
     S_cali = np.asarray(S_cali, dtype=float)
     if S_prio.ndim != 2 or S_cali.ndim != 2 or S_prio.shape[1] != S_cali.shape[1]:
@@ -239,8 +252,7 @@ def similarity_coefficients(
         raise SeparationError("S_prio and S_cali must both hold at least one sample")
     spectrum_prio = np.abs(np.fft.rfft(S_prio[-window_length:], axis=0)) / window_length
     spectrum_cali = np.abs(np.fft.rfft(S_cali[-window_length:], axis=0)) / window_length
-    similarity = np.sqrt(np.mean((spectrum_prio - spectrum_cali) ** 2, axis=0))
-    return similarity, window_length
+    return spectrum_prio, spectrum_cali, window_length
 
 
 def filtered_mixing(A: ArrayLike, chosen_ic: int) -> NDArray[np.float64]:

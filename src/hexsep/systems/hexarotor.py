@@ -2,7 +2,7 @@
 
 A small Diagram. The free rigid body B carries the visual model (hub, arms,
 six tilted rotor discs, end-effector rod and tip) and one collision
-geometry, the compliant sphere whose front point is the tip E. Drake's ``Propeller`` turns the
+geometry, the compliant pad whose front face is at the tip E. Drake's ``Propeller`` turns the
 rotors' u = |w| w into thrust k_f u along each rotor frame's z and drag moment
 +-k_m u about it; an ``ExternallyAppliedSpatialForceMultiplexer`` merges those
 forces with the wind's before they reach the plant.
@@ -65,19 +65,23 @@ def _add_visuals(plant, body, params: HexarotorParams, X_BP: list[RigidTransform
     plant.RegisterVisualGeometry(body, X_rod, Cylinder(0.01, params.rod_length), "rod", _GREY)
 
 
-def _add_tip_collision(plant, body, params: HexarotorParams, wall: WallParams) -> None:
+def RegisterTipCollision(plant, body, params: HexarotorParams, wall: WallParams) -> None:
+    """Registers the compliant tip pad (hydroelastic, Hunt-Crossley, Coulomb) on ``body``.
+
+    The pad's front face is at the tip E, facing body +y.
+    """
     modulus, dissipation, _ = HydroelasticFromKelvinVoigt(
-        stiffness=wall.stiffness, damping=wall.damping, tip_radius=params.tip_radius,
-        nominal_force=wall.nominal_force,
+        stiffness=wall.stiffness, damping=wall.damping, width=params.tip_pad_width,
+        thickness=params.tip_pad_thickness, nominal_force=wall.nominal_force,
     )
     props = ProximityProperties()
-    AddCompliantHydroelasticProperties(wall.tip_resolution, modulus, props)
+    AddCompliantHydroelasticProperties(params.tip_pad_width, modulus, props)
     props.AddProperty("material", "hunt_crossley_dissipation", dissipation)
     props.AddProperty("material", "coulomb_friction", CoulombFriction(wall.friction, wall.friction))
-    X_BTip = RigidTransform(params.p_BE - np.array([0.0, params.tip_radius, 0.0]))
-    tip = Sphere(params.tip_radius)
-    plant.RegisterCollisionGeometry(body, X_BTip, tip, "tip", props)
-    plant.RegisterVisualGeometry(body, X_BTip, tip, "tip_visual", _GREEN)
+    X_BPad = RigidTransform(params.p_BE - np.array([0.0, params.tip_pad_thickness / 2, 0.0]))
+    pad = Box(params.tip_pad_width, params.tip_pad_thickness, params.tip_pad_width)
+    plant.RegisterCollisionGeometry(body, X_BPad, pad, "tip", props)
+    plant.RegisterVisualGeometry(body, X_BPad, pad, "tip_visual", _GREEN)
 
 
 class HexarotorPlant(Diagram):
@@ -113,7 +117,7 @@ class HexarotorPlant(Diagram):
         body = plant.AddRigidBody("hexarotor", inertia)
         X_BP = rotor_poses(params.arm_length, np.deg2rad(params.tilt_deg))
         _add_visuals(plant, body, params, X_BP)
-        _add_tip_collision(plant, body, params, wall)
+        RegisterTipCollision(plant, body, params, wall)
         AddWall(plant, wall)
         plant.Finalize()
 
@@ -162,7 +166,7 @@ class HexarotorPlant(Diagram):
         return self._body
 
     def tip_geometry_id(self):
-        """GeometryId of the tip sphere, the only collision geometry on the hexarotor."""
+        """GeometryId of the tip pad, the only collision geometry on the hexarotor."""
         return self._tip_geometry
 
     def hover_speeds(self) -> np.ndarray:

@@ -1,24 +1,27 @@
-"""The wall: a rigid hydroelastic half-space at y = y_w, pressed by a compliant tip sphere.
+"""The wall: a rigid hydroelastic half-space at y = y_w, pressed by a compliant tip pad.
 
 Mapping of the thesis's Kelvin-Voigt K, B (eq. 4.2) onto Drake (README, "Wall contact").
-The wall is a rigid half-space and the tip a compliant sphere of radius r and
-hydroelastic modulus E, whose pressure field is p = E (1 - s / r) at distance s
-from its centre. Pressed by delta into the plane (q = r - delta), the contact is
-the disc where the plane cuts the sphere, and
+The wall is a rigid half-space; the tip is a compliant square pad (a box of face
+w x w and thickness t along the rod) with hydroelastic modulus E. Drake's pressure
+field in a compliant box is p = E d / (t / 2) at distance d from its surface
+(t / 2 is the box's inradius when t < w). Pressed by delta flat onto the plane,
+the contact is the pad's cross-section at depth delta, where the pressure is
+2 E min(delta, d_side) / t, so (area with d_side >= s is (w - 2 s)^2):
 
-    F_n(delta) = 2 pi E (r^2 / 6 - q^2 / 2 + q^3 / (3 r))
-    k(delta)   = dF_n/d delta = 2 pi E delta (1 - delta / r)
+    F_n(delta) = (E / (3 t)) (w^3 - (w - 2 delta)^3)
+    k(delta)   = dF_n/d delta = 2 E (w - 2 delta)^2 / t
 
-(F_n ~ pi E delta^2 for delta << r: Hunt-Crossley's x^n with n = 2, eq. 2.9).
-K is matched as the tangent stiffness at the nominal push F_0: delta_0 solves
-F_n / k = F_0 / K (E cancels), then E = K / (2 pi delta_0 (1 - delta_0 / r)).
-Drake's dissipation is Hunt-Crossley, F_n = F_e (1 + d delta_dot), so the
-effective damping is d F_e; matching B at F_0 gives d = B / F_0.
+which is Kelvin-Voigt's linear K x for delta << w. K is matched as the tangent
+stiffness at the nominal push F_0: delta_0 solves F_n / k = F_0 / K (E cancels),
+then E = K t / (2 (w - 2 delta_0)^2). Drake's dissipation is Hunt-Crossley
+(eq. 2.9), F_n = F_e (1 + d delta_dot), so the effective damping is d F_e;
+matching B at F_0 gives d = B / F_0.
 
-The wall is the rigid side so that every contact normal is the wall normal:
-sliding along the wall then feels Coulomb friction only. (A rigid curved tip in
-a compliant wall would feel a large Hunt-Crossley "ploughing" drag, d v F_e, at
-the thesis's B.)
+The wall is the rigid, flat side so that every contact normal is the wall
+normal: sliding then feels Coulomb friction only. (A rigid tip in a compliant
+wall would feel a Hunt-Crossley "ploughing" drag ~ d v F_e on every face that
+moves into the wall, several newtons at the thesis's B.) A pad, not a sphere:
+its volume mesh has a handful of tetrahedra, so contact costs little.
 """
 
 from __future__ import annotations
@@ -36,35 +39,35 @@ from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from hexsep.params import WallParams
 
 
-def sphere_contact_force(delta: float, *, modulus: float, radius: float) -> float:
-    """Normal force [N] of a compliant sphere pressed ``delta`` [m] into a rigid plane."""
-    q = radius - delta
-    return 2 * np.pi * modulus * (radius**2 / 6 - q**2 / 2 + q**3 / (3 * radius))
+def pad_contact_force(delta: float, *, modulus: float, width: float, thickness: float) -> float:
+    """Normal force [N] of the compliant pad pressed flat ``delta`` [m] onto a rigid plane."""
+    return modulus / (3 * thickness) * (width**3 - (width - 2 * delta) ** 3)
 
 
-def sphere_contact_stiffness(delta: float, *, modulus: float, radius: float) -> float:
-    """Tangent normal stiffness dF_n/d delta [N/m] at penetration ``delta`` [m]."""
-    return 2 * np.pi * modulus * delta * (1 - delta / radius)
+def pad_contact_stiffness(
+    delta: float, *, modulus: float, width: float, thickness: float
+) -> float:
+    """Tangent normal stiffness dF_n/d delta [N/m] of the pad at penetration ``delta`` [m]."""
+    return 2 * modulus * (width - 2 * delta) ** 2 / thickness
 
 
 def HydroelasticFromKelvinVoigt(
-    *, stiffness: float, damping: float, tip_radius: float, nominal_force: float
+    *, stiffness: float, damping: float, width: float, thickness: float, nominal_force: float
 ) -> tuple[float, float, float]:
     """(modulus E [Pa], Hunt-Crossley dissipation d [s/m], depth delta_0 [m]) matching K, B.
 
-    The compliant sphere of radius r then has tangent stiffness K [N/m] and
-    damping B [N s/m] at the push force F_0 [N], reached at depth delta_0.
+    The pad (face ``width``, ``thickness`` [m]) then has tangent stiffness K [N/m]
+    and damping B [N s/m] at the push force F_0 [N], reached at depth delta_0.
     """
+    geometry = dict(modulus=1.0, width=width, thickness=thickness)
     ratio = nominal_force / stiffness  # F_n / k at delta_0, independent of E
-    lo, hi = 0.0, 2.0 * tip_radius / 3.0  # F/k grows monotonically on (0, 2r/3)
-    for _ in range(200):
+    lo, hi = 0.0, min(width, thickness) / 2  # F/k grows monotonically on this interval
+    for _ in range(100):
         mid = 0.5 * (lo + hi)
-        f_over_k = sphere_contact_force(mid, modulus=1.0, radius=tip_radius) / (
-            sphere_contact_stiffness(mid, modulus=1.0, radius=tip_radius)
-        )
+        f_over_k = pad_contact_force(mid, **geometry) / pad_contact_stiffness(mid, **geometry)
         lo, hi = (mid, hi) if f_over_k < ratio else (lo, mid)
     delta_0 = 0.5 * (lo + hi)
-    modulus = stiffness / sphere_contact_stiffness(delta_0, modulus=1.0, radius=tip_radius)
+    modulus = stiffness / pad_contact_stiffness(delta_0, **geometry)
     return modulus, damping / nominal_force, delta_0
 
 

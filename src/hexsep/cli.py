@@ -1,0 +1,85 @@
+"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep bench``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from hexsep.params import ConfigError
+
+
+def _add_simulate(sub) -> None:
+    p = sub.add_parser("simulate", help="run one scenario in closed loop and write its results")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--scenario", help="scenario name (default wind_45)")
+    group.add_argument("--scenario-file", type=Path, help="a scenario YAML file")
+    p.add_argument("--set", action="append", default=[], metavar="YAML",
+                   help="override, e.g. '{wind: {angle_deg: 30}}' (repeatable)")
+    p.add_argument("--duration", type=float, help="simulated seconds (default: whole trajectory)")
+    p.add_argument("--out", type=Path, help="output folder (default results/<scenario>)")
+    p.add_argument("--meshcat", action="store_true", help="serve Meshcat live, at real time")
+    p.add_argument("--record", type=Path,
+                   help="Meshcat replay HTML file (default <out>/recording.html)")
+    p.add_argument("--no-record", action="store_true", help="do not write a Meshcat recording")
+    p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _simulate(args) -> int:
+    from hexsep.scenario import LoadScenario
+    from hexsep.simulate import Simulate, SimulationDiverged
+
+    overrides = list(args.set)
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise ConfigError(f"--duration must be > 0 [s], got {args.duration}")
+        overrides.append(f"{{duration: {args.duration!r}}}")
+    scenario = LoadScenario(args.scenario, filename=args.scenario_file, overrides=overrides)
+    out = args.out or Path("results") / scenario.name
+    record = None if args.no_record else (args.record or out / "recording.html")
+    meshcat = None
+    if args.meshcat:
+        from pydrake.geometry import StartMeshcat
+
+        meshcat = StartMeshcat()
+        print(f"Meshcat: {meshcat.web_url()}")
+    try:
+        result = Simulate(
+            scenario, out_dir=out, meshcat=meshcat, record=record, progress=not args.quiet,
+            plots=not args.no_plots, realtime_rate=1.0 if args.meshcat else 0.0,
+        )
+    except SimulationDiverged as e:
+        print(f"error: {e}; partial results in {out}", file=sys.stderr)
+        return 3
+    s = result.summary
+    print(f"wrote {len(result.files)} files under {out}:")
+    for f in result.files:
+        print(f"  {f}")
+    m = s["metrics"]
+    print(f"RMSE over state-3, raw observer: {m['rmse_raw']['total']:.3f} N, "
+          f"separated: {m['rmse_separated']['total']:.3f} N")
+    if s["separation"]["failure"]:
+        print(f"separation not applied: {s['separation']['failure']}")
+    print(f"real-time factor: {s['real_time_factor']:.2f} "
+          f"({s['simulated_time']:.1f} sim s in {s['wall_time']:.1f} wall s)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="hexsep", description=__doc__)
+    sub = parser.add_subparsers(dest="command")
+    _add_simulate(sub)
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return {"simulate": _simulate}[args.command](args)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""Result files of one run: the time series (CSV) and the JSON summary, written atomically."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+# Column groups of the time series, in file order: name -> (unit, components).
+SERIES_COLUMNS = {
+    "t": ("s", None),
+    "phase": ("-", None),
+    "flight_phase": ("-", None),
+    "p_WB": ("m", "xyz"),
+    "rpy_WB": ("rad", ("roll", "pitch", "yaw")),
+    "p_WD": ("m", "xyz"),
+    "F_obse": ("N", "xyz"),
+    "tau_obse": ("N m", "xyz"),
+    "F_inte": ("N", "xyz"),
+    "F_aero": ("N", "xyz"),
+    "F_inte_hat": ("N", "xyz"),
+    "F_aero_hat": ("N", "xyz"),
+    "rotor_speeds": ("rad/s", "123456"),
+}
+
+
+def column_names() -> list[str]:
+    """CSV header cells, e.g. ``F_obse_x [N]``."""
+    names = []
+    for name, (unit, parts) in SERIES_COLUMNS.items():
+        if parts is None:
+            names.append(f"{name} [{unit}]")
+        else:
+            names.extend(f"{name}_{p} [{unit}]" for p in parts)
+    return names
+
+
+def _atomic_write(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    """Writes ``text`` to ``path`` atomically (temporary file + rename)."""
+    _atomic_write(Path(path), lambda f: f.write(text))
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return None if not math.isfinite(value) else float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def write_summary(path: Path, summary: dict) -> None:
+    """Writes the JSON summary atomically; NaN and inf become null."""
+    write_text(path, json.dumps(_jsonable(summary), indent=2, sort_keys=False) + "\n")
+
+
+def write_series(path: Path, series: dict) -> None:
+    """Writes the time series as CSV with a unit in every header cell, atomically."""
+    columns = [np.asarray(series[name], dtype=float).reshape(len(series["t"]), -1)
+               for name in SERIES_COLUMNS]
+    table = np.hstack(columns)
+
+    def write(f):
+        f.write(",".join(column_names()) + "\n")
+        np.savetxt(f, table, delimiter=",", fmt="%.10g")
+
+    _atomic_write(Path(path), write)
+
+
+def read_series(path: Path) -> dict:
+    """Reads a time-series CSV back into the dict of arrays :func:`write_series` took."""
+    table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    series, column = {}, 0
+    for name, (_, parts) in SERIES_COLUMNS.items():
+        width = 1 if parts is None else len(parts)
+        block = table[:, column:column + width]
+        series[name] = block[:, 0] if parts is None else block
+        column += width
+    return series

@@ -1,0 +1,202 @@
+"""One closed-loop run: simulate, collect the time series, compute metrics, write results."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from hexsep.diagram import ClosedLoop, MakeClosedLoop
+from hexsep.kinematics import rotation_from_quaternion, rpy_from_rotation, tilt_angle
+from hexsep.metrics import separation_metrics
+from hexsep.results import write_series, write_summary, write_text
+from hexsep.scenario import Scenario, ScenarioHash
+from hexsep.systems.trajectory import PHASE_NAMES, phase_start_times
+
+MAX_DISTANCE = 100.0  # [m] from the origin before a run counts as diverged
+MAX_TILT = np.deg2rad(60.0)  # [rad] body z from world z before a run counts as diverged
+CHECK_INTERVAL = 0.1  # [s] simulated time between divergence checks and progress updates
+
+
+class SimulationDiverged(RuntimeError):
+    """The state blew up (NaN, |p| > 100 m or tilt > 60 deg); ``time`` says when [s]."""
+
+    def __init__(self, time: float, reason: str):
+        super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
+        self.time = time
+        self.reason = reason
+
+
+@dataclass
+class RunResult:
+    """What one run produced: time series, JSON summary, and files written."""
+
+    scenario: Scenario
+    series: dict
+    summary: dict
+    files: list[Path] = field(default_factory=list)
+    loop: ClosedLoop | None = None
+    separator_state: object = None  # the separator's final SeparatorState (buffers, fit)
+
+
+def divergence(x: np.ndarray) -> str | None:
+    """Why the free-body state ``x`` counts as diverged, or None."""
+    if not np.all(np.isfinite(x)):
+        return "state is not finite"
+    if np.linalg.norm(x[4:7]) > MAX_DISTANCE:
+        return f"|p_WB| = {np.linalg.norm(x[4:7]):.1f} m > {MAX_DISTANCE:.0f} m"
+    tilt = tilt_angle(rotation_from_quaternion(x[0:4]))
+    if tilt > MAX_TILT:
+        return f"attitude tilted {np.degrees(tilt):.1f} deg > 60 deg"
+    return None
+
+
+def collect_series(loop: ClosedLoop, context) -> dict:
+    """The logged signals as the time series of SPEC §5 (arrays with one row per sample)."""
+    logs = {name: logger.FindLog(context) for name, logger in loop.loggers.items()}
+    n = min(log.num_samples() for log in logs.values())
+    data = {name: log.data()[:, :n].T for name, log in logs.items()}
+    t = logs["state"].sample_times()[:n].copy()
+    x = data["state"]
+    R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
+    return {
+        "t": t,
+        "phase": data["phase"][:, 0].copy(),
+        "flight_phase": data["flight_phase"][:, 0].copy(),
+        "p_WB": x[:, 4:7].copy(),
+        "rpy_WB": np.array([rpy_from_rotation(R) for R in R_WB]).reshape(n, 3),
+        "p_WD": data["p_WD"].copy(),
+        "F_obse": data["wrench_obse"][:, 3:].copy(),
+        "tau_obse": data["wrench_obse"][:, :3].copy(),
+        "F_inte": data["wrench_inte"][:, 3:].copy(),
+        "F_aero": np.einsum("nji,nj->ni", R_WB, data["F_aero_W"]),
+        "F_inte_hat": data["F_inte_hat"].copy(),
+        "F_aero_hat": data["F_aero_hat"].copy(),
+        "rotor_speeds": data["rotor_speeds"].copy(),
+    }
+
+
+def _first_time(series: dict, phase: int) -> float | None:
+    hits = np.flatnonzero(series["phase"] >= phase)
+    return float(series["t"][hits[0]]) if len(hits) else None
+
+
+def summarize(
+    scenario: Scenario, series: dict, *, separator_state, wall_time: float, simulated: float,
+    diverged: SimulationDiverged | None,
+) -> dict:
+    """The JSON summary: metrics, separation diagnostics, phase times, speed."""
+    starts = phase_start_times(scenario.trajectory)
+    interaction = series["phase"] == 2
+    diagnostics = separator_state.diagnostics
+    return {
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "seed": scenario.seed,
+        "scenario_hash": ScenarioHash(scenario),
+        "simulated_time": simulated,
+        "wall_time": wall_time,
+        "real_time_factor": simulated / wall_time if wall_time > 0 else None,
+        "diverged": None if diverged is None else {"time": diverged.time,
+                                                   "reason": diverged.reason},
+        "trajectory_phases": {name: float(starts[i]) for i, name in enumerate(PHASE_NAMES)},
+        "separation_phases": {
+            "calibration_start": _first_time(series, 1),
+            "interaction_start": _first_time(series, 2),
+        },
+        "mean_F_inte_interaction": (
+            series["F_inte"][interaction].mean(axis=0) if interaction.any() else None
+        ),
+        "metrics": separation_metrics(series),
+        "separation": {
+            "method": scenario.separation.method,
+            "fitted": diagnostics is not None,
+            "failure": separator_state.failure,
+            "samples_prio": len(separator_state.F_prio),
+            "samples_cali": len(separator_state.F_cali),
+            "diagnostics": None if diagnostics is None else diagnostics.to_dict(),
+        },
+    }
+
+
+def Simulate(
+    scenario: Scenario, *, out_dir: str | Path | None = None, meshcat=None,
+    record: str | Path | None = None, progress: bool = False, plots: bool = True,
+    realtime_rate: float = 0.0,
+) -> RunResult:
+    """Runs ``scenario`` in closed loop and writes its results under ``out_dir`` (if given).
+
+    Writes ``timeseries.csv``, ``summary.json``, PNG plots (``plots``) and, with
+    ``record``, a self-contained Meshcat replay. A run that diverges still
+    writes what it computed, then raises :class:`SimulationDiverged`.
+    """
+    if record is not None and meshcat is None:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+    loop = MakeClosedLoop(scenario, meshcat=meshcat)
+    simulator = Simulator(loop.diagram)
+    simulator.set_target_realtime_rate(realtime_rate)
+    context = simulator.get_mutable_context()
+    plant_state = loop.hexarotor.GetOutputPort("state")
+    hexarotor_context = loop.hexarotor.GetMyContextFromRoot(context)
+    end = loop.end_time()
+    if record is not None:
+        loop.visualizers[0].StartRecording(False)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(end, 3), unit="sim s", desc=scenario.name,
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+    diverged = None
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    try:
+        while context.get_time() < end - 1e-9 and diverged is None:
+            target = min(context.get_time() + CHECK_INTERVAL, end)
+            try:
+                simulator.AdvanceTo(target)
+            except RuntimeError as e:
+                diverged = SimulationDiverged(context.get_time(), f"Drake stopped: {e}")
+                break
+            reason = divergence(plant_state.Eval(hexarotor_context))
+            if reason is not None:
+                diverged = SimulationDiverged(context.get_time(), reason)
+            if bar is not None:
+                bar.update(target - bar.n)
+    finally:
+        if bar is not None:
+            bar.close()
+    wall_time = time.perf_counter() - wall_start
+    series = collect_series(loop, context)
+    separator = loop.subsystem("separator")
+    separator_state = separator.state(separator.GetMyContextFromRoot(context))
+    summary = summarize(
+        scenario, series, separator_state=separator_state, wall_time=wall_time,
+        simulated=context.get_time(), diverged=diverged,
+    )
+    result = RunResult(scenario, series, summary, loop=loop, separator_state=separator_state)
+    if out_dir is not None:
+        out = Path(out_dir)
+        write_series(out / "timeseries.csv", series)
+        result.files.append(out / "timeseries.csv")
+        if plots:
+            from hexsep.plots import PlotRun
+
+            result.files.extend(PlotRun(result, out))
+        if record is not None:
+            loop.visualizers[0].StopRecording()
+            loop.visualizers[0].PublishRecording()
+            write_text(Path(record), meshcat.StaticHtml())
+            result.files.append(Path(record))
+        summary["files"] = [p.name for p in result.files] + ["summary.json"]
+        write_summary(out / "summary.json", summary)
+        result.files.append(out / "summary.json")
+    if diverged is not None:
+        diverged.result = result
+        raise diverged
+    return result

@@ -1,0 +1,94 @@
+"""Meshcat: Drake's MeshcatVisualizer and ContactVisualizer plus force arrows, and recordings."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Cylinder, MeshcatCone, MeshcatVisualizer, MeshcatVisualizerParams, Rgba
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
+from pydrake.systems.framework import LeafSystem
+
+from hexsep.kinematics import unpack_state
+
+ARROW_SCALE = 0.1  # [m/N] arrow length per newton
+ARROWS = {  # name -> colour; each arrow is drawn at the body origin
+    "wind": Rgba(0.1, 0.5, 1.0, 1.0),
+    "observed": Rgba(1.0, 0.5, 0.0, 1.0),
+}
+
+
+def arrow_pose(p_WB: np.ndarray, F_W: np.ndarray) -> tuple[RigidTransform, float]:
+    """(X_WA, length [m]): a frame at p_WB whose +z points along F_W, and the arrow length."""
+    magnitude = float(np.linalg.norm(F_W))
+    if magnitude < 1e-9:
+        return RigidTransform(p_WB), 0.0
+    z = F_W / magnitude
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    R = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+    return RigidTransform(R, p_WB), ARROW_SCALE * magnitude
+
+
+class ForceArrows(LeafSystem):
+    """Draws the wind force and the observed force as arrows at the body, in Meshcat.
+
+    Publishes every ``period``; while Meshcat records, the arrows are recorded too.
+
+    .. pydrake_system::
+        name: ForceArrows
+        input_ports:
+        - plant_state
+        - F_aero_W
+        - F_obse_B
+    """
+
+    def __init__(self, meshcat, *, period: float = 1 / 30, prefix: str = "/hexsep/forces"):
+        super().__init__()
+        self._meshcat = meshcat
+        self._prefix = prefix
+        self._state = self.DeclareVectorInputPort("plant_state", 13)
+        self._wind = self.DeclareVectorInputPort("F_aero_W", 3)
+        self._observed = self.DeclareVectorInputPort("F_obse_B", 3)
+        for name, color in ARROWS.items():
+            path = f"{prefix}/{name}/scaled"
+            meshcat.SetObject(f"{path}/shaft", Cylinder(0.008, 1.0), color)
+            meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, 0.5]))
+            meshcat.SetObject(f"{prefix}/{name}/head", MeshcatCone(0.05, 0.02, 0.02), color)
+        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
+
+    def _publish(self, context):
+        R_WB, p_WB, _, _ = unpack_state(self._state.Eval(context))
+        forces = {"wind": self._wind.Eval(context), "observed": R_WB @ self._observed.Eval(context)}
+        t = context.get_time()
+        for name, F_W in forces.items():
+            X_WA, length = arrow_pose(p_WB, F_W)
+            base = f"{self._prefix}/{name}"
+            self._meshcat.SetTransform(base, X_WA, t)
+            self._meshcat.SetProperty(f"{base}/scaled", "scale", [1.0, 1.0, max(length, 1e-4)], t)
+            head = RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length + 0.05])
+            self._meshcat.SetTransform(f"{base}/head", head, t)
+            self._meshcat.SetProperty(base, "visible", length > 1e-3, t)
+
+
+def AddVisualization(builder, hexarotor, *, meshcat) -> list:
+    """Adds MeshcatVisualizer, ContactVisualizer and ForceArrows; returns them."""
+    query = hexarotor.GetOutputPort("query_object")
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, query, meshcat, MeshcatVisualizerParams(publish_period=1 / 30)
+    )
+    contact = ContactVisualizer.AddToBuilder(
+        builder, hexarotor.GetOutputPort("contact_results"), query, meshcat,
+        ContactVisualizerParams(publish_period=1 / 30, newtons_per_meter=20.0),
+    )
+    arrows = builder.AddNamedSystem("force_arrows", ForceArrows(meshcat))
+    builder.Connect(hexarotor.GetOutputPort("state"), arrows.GetInputPort("plant_state"))
+    builder.Connect(
+        builder.GetSubsystemByName("wind").GetOutputPort("F_aero_W"), arrows.GetInputPort("F_aero_W")
+    )
+    builder.Connect(
+        builder.GetSubsystemByName("observer").GetOutputPort("force_hat"),
+        arrows.GetInputPort("F_obse_B"),
+    )
+    meshcat.SetCameraPose([-2.5, 1.0, 2.5], [0.0, 4.5, 1.0])
+    return [visualizer, contact, arrows]
