@@ -55,7 +55,8 @@ class DisturbanceSeparator(LeafSystem):
     state-1 hover (from ``hover_start``) fills F_prio; on contact (a jump of
     F_obse along body +y over the hover baseline by ``contact_threshold``), or
     at ``scheduled_time``, state-2 calibration fills F_cali for
-    ``calibration_duration``; then the fit runs once in that update and
+    ``calibration_duration`` (round(duration / T_s) samples); then the fit runs once in the
+    update that takes the last calibration sample, and
     state-3 applies eq. 3.2-3.3. Before a successful fit the outputs pass
     F_obse through (F_inte_hat = F_obse, F_aero_hat = 0). A failed fit never
     stops the simulation: the cause is kept in the state (:meth:`failure`).
@@ -79,7 +80,7 @@ class DisturbanceSeparator(LeafSystem):
         self._method = method
         self._seed = seed
         self._hover_start = hover_start
-        self._calibration_duration = calibration_duration
+        self._calibration_samples = max(1, round(calibration_duration / sample_period))
         self._trigger = trigger
         self._threshold = contact_threshold
         self._scheduled_time = scheduled_time
@@ -130,7 +131,7 @@ class DisturbanceSeparator(LeafSystem):
                 new.F_prio = np.vstack([old.F_prio, F])
         if new.phase == CALIBRATION:
             new.F_cali = np.vstack([old.F_cali, F])
-            if t - new.calibration_start >= self._calibration_duration - self._half_period:
+            if len(new.F_cali) >= self._calibration_samples:
                 self._fit(new)
                 new.phase = INTERACTION
         if new.phase != old.phase or new.F_prio is not old.F_prio or new.F_cali is not old.F_cali:

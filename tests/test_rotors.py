@@ -1,0 +1,51 @@
+"""Rotor dynamics: first-order step response, limits, u = |w| w."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from hexsep.systems.rotors import Rotors, rotor_decay, rotor_step, signed_square
+
+TAU, PERIOD = 0.02, 0.001
+
+
+def _rotors(w0):
+    return Rotors(period=PERIOD, time_constant=TAU, w_min=100.0, w_max=1200.0, w_initial=w0)
+
+
+def test_ports():
+    r = _rotors(np.full(6, 700.0))
+    assert r.get_input_port(0).get_name() == "rotor_speed_command"
+    assert [r.get_output_port(i).get_name() for i in range(2)] == [
+        "rotor_speeds", "propeller_command"]
+    assert r.get_input_port(0).size() == 6 and r.get_output_port(1).size() == 6
+
+
+@pytest.mark.parametrize("t", [0.005, 0.02, 0.06])
+def test_step_response_is_first_order(t):
+    w0, w_cmd = np.full(6, 500.0), np.full(6, 900.0)
+    rotors = _rotors(w0)
+    simulator = Simulator(rotors)
+    context = simulator.get_mutable_context()
+    rotors.get_input_port(0).FixValue(context, w_cmd)
+    simulator.AdvanceTo(t)
+    w = rotors.get_output_port(0).Eval(context)
+    k = round(t / PERIOD)  # updates at 0, h, ..., t - h have run by AdvanceTo(t)
+    np.testing.assert_allclose(w, w_cmd + (w0 - w_cmd) * np.exp(-k * PERIOD / TAU), rtol=1e-12)
+    # ... which is the continuous 1 - exp(-t / tau) response within one step.
+    continuous = w_cmd + (w0 - w_cmd) * np.exp(-t / TAU)
+    assert np.all(np.abs(w - continuous) <= np.abs(w0 - w_cmd) * PERIOD / TAU)
+    np.testing.assert_allclose(rotors.get_output_port(1).Eval(context), np.abs(w) * w)
+
+
+def test_speed_limits():
+    w = np.full(6, 600.0)
+    decay = rotor_decay(PERIOD, TAU)
+    for _ in range(2000):
+        w = rotor_step(w, np.array([5000, -50, 0, 1200, 100, 700.0]), decay=decay,
+                       w_min=100.0, w_max=1200.0)
+    np.testing.assert_allclose(w, [1200, 100, 100, 1200, 100, 700], rtol=1e-9)
+
+
+def test_signed_square():
+    np.testing.assert_array_equal(signed_square(np.array([-3.0, 0.0, 2.0])), [-9.0, 0.0, 4.0])

@@ -1,0 +1,133 @@
+"""The in-loop separation block: phases, pass-through, failure handling, offline equality."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from hexsep.separation import make_separator
+from hexsep.systems.separator import (
+    CALIBRATION,
+    HOVER,
+    INTERACTION,
+    DisturbanceSeparator,
+    contact_detected,
+)
+
+
+def _block(**kwargs):
+    args = dict(method="thesis", seed=0, sample_period=0.05, hover_start=0.0,
+                calibration_duration=2.0, trigger="scheduled", scheduled_time=2.0)
+    args.update(kwargs)
+    return DisturbanceSeparator(**args)
+
+
+def test_ports():
+    block = _block()
+    assert block.get_input_port(0).get_name() == "F_obse"
+    assert [block.get_output_port(i).get_name() for i in range(3)] == [
+        "F_inte_hat", "F_aero_hat", "phase"]
+
+
+def test_contact_detection_threshold():
+    prio = np.array([[0.0, 1.0, 0.0], [0.0, 1.2, 0.0]])
+    assert not contact_detected(np.array([5.0, 1.9, 0.0]), prio, 1.0)
+    assert contact_detected(np.array([0.0, -0.2, 0.0]), prio, 1.0)
+    assert not contact_detected(np.array([0.0, -9.0, 0.0]), prio[:0], 1.0)
+
+
+def _drive(block, signal, t_end):
+    """Feeds F_obse = signal(t), held by a sample-and-hold at T_s; returns the context."""
+    simulator = Simulator(block)
+    context = simulator.get_mutable_context()
+    port = block.get_input_port(0).FixValue(context, signal(0.0))
+    for k in range(1, round(t_end / 0.05) + 1):
+        simulator.AdvanceTo(k * 0.05 - 1e-9)
+        port.GetMutableData().set_value(signal(k * 0.05))
+    simulator.AdvanceTo(t_end)
+    return context
+
+
+def _mixture(t):
+    rng = np.random.default_rng(round(t / 0.05))
+    s = np.array([np.sin(2 * np.pi * 3 * t), np.sign(np.sin(2 * np.pi * 0.4 * t)),
+                  rng.laplace()])
+    return np.array([[1.0, 0.3, 0.2], [0.2, 1.0, 0.4], [0.1, 0.3, 1.0]]) @ s
+
+
+def test_scheduled_phases_switch_at_the_right_samples():
+    block = _block()
+    context = _drive(block, _mixture, 4.0)
+    state = block.state(context)
+    assert state.phase == INTERACTION
+    assert len(state.F_prio) == 40  # samples at 0, 0.05, ..., 1.95
+    assert state.calibration_start == pytest.approx(2.0)
+    assert len(state.F_cali) == 40  # 2.0 ... 3.95, fit in the update at 3.95
+    assert state.diagnostics is not None and state.failure == ""
+
+
+def test_outputs_pass_through_before_the_fit_and_separate_after():
+    block = _block()
+    context = _drive(block, _mixture, 3.0)
+    assert block.state(context).phase == CALIBRATION
+    F = block.get_input_port(0).Eval(context)
+    np.testing.assert_array_equal(block.get_output_port(0).Eval(context), F)
+    np.testing.assert_array_equal(block.get_output_port(1).Eval(context), 0.0)
+    context = _drive(block, _mixture, 4.5)
+    state = block.state(context)
+    F = block.get_input_port(0).Eval(context)
+    offline = make_separator("thesis", seed=0)
+    offline.fit(state.F_prio, state.F_cali)
+    inte, aero = offline.transform(F)
+    np.testing.assert_array_equal(block.get_output_port(0).Eval(context), inte)
+    np.testing.assert_array_equal(block.get_output_port(1).Eval(context), aero)
+    assert block.get_output_port(2).Eval(context)[0] == INTERACTION
+
+
+def test_failed_fit_keeps_passing_through():
+    block = _block()
+    context = _drive(block, lambda t: np.array([1.0, 2.0, 3.0]), 4.5)  # constant: rank 0
+    state = block.state(context)
+    assert state.phase == INTERACTION and state.diagnostics is None
+    assert "SeparationError" in state.failure
+    np.testing.assert_array_equal(block.get_output_port(0).Eval(context), [1.0, 2.0, 3.0])
+
+
+def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
+    s, state = wind_45_run.series, wind_45_run.separator_state
+    # The logger samples F_obse at the same instants the block does; its phase column is
+    # the block's state before that instant's update.
+    hover = (s["t"] >= 8.0 - 1e-9) & (np.arange(len(s["t"])) < np.argmax(s["phase"] == 1) - 1)
+    np.testing.assert_array_equal(s["F_obse"][hover], state.F_prio)
+    start = np.argmax(s["phase"] == 1) - 1
+    np.testing.assert_array_equal(s["F_obse"][start:start + len(state.F_cali)], state.F_cali)
+    offline = make_separator("thesis", seed=wind_45_run.scenario.seed).fit(
+        s["F_obse"][hover], s["F_obse"][start:start + len(state.F_cali)])
+    for name in ["W", "A", "mu", "similarity", "A_filt"]:
+        np.testing.assert_array_equal(getattr(offline, name), getattr(state.diagnostics, name))
+    interaction = s["phase"] == 2
+    np.testing.assert_allclose(s["F_inte_hat"][interaction] + s["F_aero_hat"][interaction],
+                               s["F_obse"][interaction], rtol=0, atol=1e-12)
+
+
+def test_contact_triggers_calibration_in_closed_loop(wind_45_run):
+    s, summary = wind_45_run.series, wind_45_run.summary
+    t_cal = summary["separation_phases"]["calibration_start"]
+    # Calibration starts at first contact (within one 50 ms sample of the truth).
+    t_contact = s["t"][np.argmax(np.abs(s["F_inte"][:, 1]) > 0.5)]
+    assert abs(t_cal - 0.05 - t_contact) <= 0.1
+    t_int = summary["separation_phases"]["interaction_start"]
+    assert t_int - t_cal == pytest.approx(15.0, abs=0.1)
+    assert summary["separation"]["fitted"]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "Does not reproduce Table 4.1 in hexsep's physics: with Coulomb friction (SPEC §3.2) and the "
+    "observer's low-pass, the wind's fluctuating part is too small next to friction and the "
+    "normal-force transients for FastICA to give it an IC of its own (see CHANGELOG 0.1.0)."))
+def test_wind_45_picks_the_wind_ic(wind_45_run):
+    s, d = wind_45_run.series, wind_45_run.separator_state.diagnostics
+    calibration = s["phase"] == 1
+    S = (s["F_obse"][calibration] - d.mu) @ d.W.T
+    wind = s["F_aero"][calibration] @ (np.array([1.0, 1.0, 0.0]) / np.sqrt(2))
+    corr = [abs(np.corrcoef(S[:, i], wind)[0, 1]) for i in range(3)]
+    assert d.chosen_ic == int(np.argmax(corr)) and max(corr) > 0.5

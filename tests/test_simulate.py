@@ -1,0 +1,75 @@
+"""One run end to end: files, determinism, divergence, and the default trajectory."""
+
+import json
+
+import numpy as np
+import pytest
+
+from hexsep.results import column_names, read_series
+from hexsep.scenario import LoadScenario
+from hexsep.simulate import Simulate, SimulationDiverged, divergence
+
+
+def test_short_run_writes_results(tmp_path):
+    result = Simulate(LoadScenario("wind_45", overrides=["{duration: 1.0}"]), out_dir=tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["scenario"] == "wind_45"
+    assert summary["simulated_time"] == pytest.approx(1.0)
+    assert summary["real_time_factor"] > 0
+    for name in ["timeseries.csv", "position.png", "disturbances.png", "observer.png"]:
+        assert (tmp_path / name).stat().st_size > 0
+        assert name in summary["files"]
+    header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
+    assert header == column_names() and "F_obse_x [N]" in header
+    series = read_series(tmp_path / "timeseries.csv")
+    np.testing.assert_allclose(series["t"], np.arange(21) * 0.05, atol=1e-12)
+    np.testing.assert_allclose(series["F_obse"], result.series["F_obse"], rtol=1e-9, atol=1e-12)
+    assert not list(tmp_path.glob(".*tmp*"))  # atomic writes leave no temporaries
+
+
+def test_same_seed_same_results_bit_for_bit():
+    a = Simulate(LoadScenario("wind_45", overrides=["{duration: 1.5}"]), plots=False).series
+    b = Simulate(LoadScenario("wind_45", overrides=["{duration: 1.5}"]), plots=False).series
+    c = Simulate(LoadScenario("wind_45", overrides=["{duration: 1.5, seed: 1}"]),
+                 plots=False).series
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+    assert np.abs(a["F_aero"] - c["F_aero"]).max() > 1e-3
+
+
+def test_divergence_stops_with_time_and_keeps_results(tmp_path):
+    scenario = LoadScenario("wind_0", overrides=["{duration: 10.0, wind: {constant: 400.0}}"])
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = \d") as info:
+        Simulate(scenario, out_dir=tmp_path, plots=False)
+    assert 0.0 < info.value.time < 10.0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["diverged"]["time"] == pytest.approx(info.value.time)
+    series = read_series(tmp_path / "timeseries.csv")
+    assert len(series["t"]) > 2 and series["t"][-1] <= info.value.time + 1e-9
+
+
+def test_divergence_criteria():
+    level = np.concatenate([[1, 0, 0, 0], [0, 0, 0], np.zeros(6)])
+    assert divergence(level) is None
+    far = level.copy()
+    far[4] = 150.0
+    assert "100 m" in divergence(far)
+    tilted = level.copy()
+    tilted[0:4] = [np.cos(0.6), np.sin(0.6), 0, 0]  # 68.8 deg about x
+    assert "tilted" in divergence(tilted)
+    nan = level.copy()
+    nan[10] = np.nan
+    assert "finite" in divergence(nan)
+
+
+def test_default_run_follows_the_thesis_trajectory(wind_45_run):
+    s = wind_45_run.series
+    summary = wind_45_run.summary
+    assert summary["diverged"] is None
+    assert summary["simulated_time"] == pytest.approx(67.0)
+    contact = s["flight_phase"] >= 3
+    # The tip stays at the wall (y_B = 5 - rod length) while sliding, the body level.
+    np.testing.assert_allclose(s["p_WB"][contact, 1], 4.5, atol=0.02)
+    assert np.abs(s["rpy_WB"][contact, :2]).max() < np.deg2rad(2.0)
+    assert np.ptp(s["p_WB"][contact, 0]) > 0.5  # it slides along x
+    assert (s["F_inte"][contact, 1] < -3.0).mean() > 0.95  # and keeps pushing

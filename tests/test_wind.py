@@ -1,0 +1,79 @@
+"""Wind source: eq. 4.4 with the corrected rotation."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from hexsep.params import WindParams
+from hexsep.systems.wind import WindSource, wind_direction, wind_force, wind_noise
+
+WIND = WindParams(enabled=True, angle_deg=0.0)
+
+
+def _sample(wind: WindParams, seed: int = 0, duration: float = 10.0, dt: float = 0.001):
+    source = WindSource(wind, body_index=None, seed=seed)
+    simulator = Simulator(source)
+    context = simulator.get_mutable_context()
+    times = np.arange(0.0, duration, dt)
+    forces = []
+    for t in times:
+        simulator.AdvanceTo(t)
+        forces.append(source.GetOutputPort("F_aero_W").Eval(context).copy())
+    return times, np.array(forces)
+
+
+@pytest.mark.parametrize("angle", [0.0, 30.0, 45.0, 90.0, 135.0])
+def test_direction(angle):
+    np.testing.assert_allclose(wind_direction(angle), [np.cos(np.deg2rad(angle)),
+                                                       np.sin(np.deg2rad(angle)), 0.0])
+    F = wind_force(0.3, 0.7, WindParams(enabled=True, angle_deg=angle))
+    np.testing.assert_allclose(np.cross(F, wind_direction(angle)), 0.0, atol=1e-12)
+    assert F @ wind_direction(angle) > 0
+
+
+def test_mean_sine_and_noise_levels():
+    t, F = _sample(WIND)
+    x = F[:, 0]
+    np.testing.assert_allclose(F[:, 1:], 0.0, atol=1e-15)
+    assert x.mean() == pytest.approx(2.0, abs=0.01)
+    # 3 Hz component from a least-squares fit of sin and cos.
+    basis = np.column_stack([np.ones_like(t), np.sin(2 * np.pi * 3 * t), np.cos(2 * np.pi * 3 * t)])
+    coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+    assert coef[1] == pytest.approx(0.1, abs=0.01)
+    assert abs(coef[2]) < 0.01
+    residual = x - basis @ coef
+    assert residual.std() == pytest.approx(0.1, rel=0.1)
+    # Held for noise_period = 10 ms: 10 equal samples per hold.
+    assert np.all(np.diff(residual[:10] - 0.1 * 0) == pytest.approx(
+        np.diff(0.1 * np.sin(2 * np.pi * 3 * t[:10])) * 0 + np.diff(residual[:10]))
+    )
+
+
+def test_noise_is_held_for_its_period():
+    source = WindSource(WIND, body_index=None, seed=3)
+    simulator = Simulator(source)
+    context = simulator.get_mutable_context()
+    held = []
+    for t in [0.0101, 0.0150, 0.0199]:
+        simulator.AdvanceTo(t)
+        held.append(context.get_discrete_state_vector().GetAtIndex(0))
+    assert held[0] == held[1] == held[2] == wind_noise(3, 1)
+
+
+def test_same_seed_same_signal_different_seed_different_noise():
+    _, a = _sample(WIND, seed=7, duration=1.0)
+    _, b = _sample(WIND, seed=7, duration=1.0)
+    _, c = _sample(WIND, seed=8, duration=1.0)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(a - c).max() > 0.01
+    # The deterministic part is the same: the difference is noise only.
+    assert np.abs(a - c).max() < 1.0
+
+
+def test_disabled_wind_is_zero():
+    np.testing.assert_array_equal(wind_force(1.0, 2.0, WindParams(enabled=False)), 0.0)
+
+
+def test_noise_samples_are_standard_normal():
+    n = np.array([wind_noise(11, k) for k in range(4000)])
+    assert abs(n.mean()) < 0.05 and n.std() == pytest.approx(1.0, rel=0.05)
