@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig, Propeller, PropellerInfo
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    MultibodyPlantConfig,
+    Propeller,
+    PropellerInfo,
+)
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
@@ -67,7 +72,7 @@ def _propeller_wrench(u: np.ndarray) -> np.ndarray:
     plant.Finalize()
     spin = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0]
     infos = [PropellerInfo(body.index(), X, KF, s * KM)
-             for X, s in zip(rotor_poses(L, ALPHA), spin)]
+             for X, s in zip(rotor_poses(L, ALPHA), spin, strict=False)]
     propeller = builder.AddSystem(Propeller(infos))
     builder.Connect(plant.get_body_poses_output_port(), propeller.get_body_poses_input_port())
     diagram = builder.Build()

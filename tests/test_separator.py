@@ -7,7 +7,6 @@ from pydrake.systems.analysis import Simulator
 from hexsep.separation import make_separator
 from hexsep.systems.separator import (
     CALIBRATION,
-    HOVER,
     INTERACTION,
     DisturbanceSeparator,
     contact_detected,

@@ -22,7 +22,7 @@ def test_short_run_writes_results(tmp_path):
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header == column_names() and "F_obse_x [N]" in header
     series = read_series(tmp_path / "timeseries.csv")
-    np.testing.assert_allclose(series["t"], np.arange(21) * 0.05, atol=1e-12)
+    np.testing.assert_allclose(series["t"], np.arange(20) * 0.05, atol=1e-12)  # [0, end)
     np.testing.assert_allclose(series["F_obse"], result.series["F_obse"], rtol=1e-9, atol=1e-12)
     assert not list(tmp_path.glob(".*tmp*"))  # atomic writes leave no temporaries
 

@@ -66,8 +66,9 @@ def _static_push(force: float, *, tangential: float = 0.0, duration: float = 2.0
     applied.p_BoBq_B = HEX.p_BE  # push along the rod, through the tip: no moment
     applied.F_Bq_W = SpatialForce(np.zeros(3), [tangential, force, 0.0])
     plant.get_applied_spatial_force_input_port().FixValue(plant_context, [applied])
-    plant.SetFreeBodyPose(plant_context, body, RigidTransform([0.0, WALL.position_y - HEX.rod_length,
-                                                               1.0]))
+    plant.SetFreeBodyPose(
+        plant_context, body, RigidTransform([0.0, WALL.position_y - HEX.rod_length, 1.0])
+    )
     Simulator(diagram, context).AdvanceTo(duration)
     X_WB = plant.EvalBodyPoseInWorld(plant_context, body)
     results = plant.get_contact_results_output_port().Eval(plant_context)

@@ -21,8 +21,8 @@ Column i of M is the wrench (tau, F) in B per unit u_i:
 from __future__ import annotations
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RotationMatrix
 
 NUM_ROTORS = 6
 

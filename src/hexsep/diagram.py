@@ -62,51 +62,97 @@ class ClosedLoop:
 
 
 def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
-    """Builds the closed loop of ``scenario``; adds Meshcat visualisation when ``meshcat`` is given."""
+    """Builds the closed loop of ``scenario``; adds Meshcat visualisation if ``meshcat`` is set."""
     s = scenario
     h = s.hexarotor
     period = s.controller.period
     builder = DiagramBuilder()
-    hexarotor = builder.AddNamedSystem("hexarotor", HexarotorPlant(
-        params=h, wall=s.wall, plant_config=s.plant, control_period=period,
-    ))
+    hexarotor = builder.AddNamedSystem(
+        "hexarotor",
+        HexarotorPlant(
+            params=h,
+            wall=s.wall,
+            plant_config=s.plant,
+            control_period=period,
+        ),
+    )
     M_model = hexarotor_allocation(h, s.controller_tilt_deg)
     w_hover = hexarotor.hover_speeds()
-    trajectory = builder.AddNamedSystem("trajectory", TrajectorySource(
-        s.trajectory, p_WE0=h.p_BE, wall_y=s.wall.position_y,
-    ))
-    wind = builder.AddNamedSystem("wind", WindSource(
-        s.wind, body_index=hexarotor.body().index(), seed=s.seed,
-    ))
+    trajectory = builder.AddNamedSystem(
+        "trajectory",
+        TrajectorySource(
+            s.trajectory,
+            p_WE0=h.p_BE,
+            wall_y=s.wall.position_y,
+        ),
+    )
+    wind = builder.AddNamedSystem(
+        "wind",
+        WindSource(
+            s.wind,
+            body_index=hexarotor.body().index(),
+            seed=s.seed,
+        ),
+    )
     c = s.controller
-    controller = builder.AddNamedSystem("controller", ImpedanceController(
-        M_model=M_model, mass=h.mass, inertia=h.inertia_matrix, p_BE=h.p_BE,
-        stiffness_translation=c.stiffness_translation, damping_translation=c.damping_translation,
-        stiffness_rotation=c.stiffness_rotation, damping_rotation=c.damping_rotation,
-        w_min=h.rotor_speed_min, w_max=h.rotor_speed_max, period=period, w_initial=w_hover,
-    ))
-    observer = builder.AddNamedSystem("observer", WrenchObserver(
-        M_model=M_model, mass=h.mass, inertia=h.inertia_matrix, gain=s.observer.gain,
-        period=period,
-    ))
+    controller = builder.AddNamedSystem(
+        "controller",
+        ImpedanceController(
+            M_model=M_model,
+            mass=h.mass,
+            inertia=h.inertia_matrix,
+            p_BE=h.p_BE,
+            stiffness_translation=c.stiffness_translation,
+            damping_translation=c.damping_translation,
+            stiffness_rotation=c.stiffness_rotation,
+            damping_rotation=c.damping_rotation,
+            w_min=h.rotor_speed_min,
+            w_max=h.rotor_speed_max,
+            period=period,
+            w_initial=w_hover,
+        ),
+    )
+    observer = builder.AddNamedSystem(
+        "observer",
+        WrenchObserver(
+            M_model=M_model,
+            mass=h.mass,
+            inertia=h.inertia_matrix,
+            gain=s.observer.gain,
+            period=period,
+        ),
+    )
     sp = s.separation
     starts = phase_start_times(s.trajectory)
-    separator = builder.AddNamedSystem("separator", DisturbanceSeparator(
-        method=sp.method, seed=s.seed, sample_period=sp.sample_period,
-        hover_start=float(starts[1]), calibration_duration=sp.calibration_duration,
-        trigger=sp.trigger, contact_threshold=sp.contact_threshold,
-        scheduled_time=sp.scheduled_time,
-    ))
-    sensor = builder.AddNamedSystem("interaction_sensor", InteractionSensor(
-        tip_geometry=hexarotor.tip_geometry_id(), body_index=hexarotor.body().index(),
-    ))
+    separator = builder.AddNamedSystem(
+        "separator",
+        DisturbanceSeparator(
+            method=sp.method,
+            seed=s.seed,
+            sample_period=sp.sample_period,
+            hover_start=float(starts[1]),
+            calibration_duration=sp.calibration_duration,
+            trigger=sp.trigger,
+            contact_threshold=sp.contact_threshold,
+            scheduled_time=sp.scheduled_time,
+        ),
+    )
+    sensor = builder.AddNamedSystem(
+        "interaction_sensor",
+        InteractionSensor(
+            tip_geometry=hexarotor.tip_geometry_id(),
+            body_index=hexarotor.body().index(),
+        ),
+    )
 
     connect = builder.Connect
     connect(trajectory.GetOutputPort("p_WD"), controller.GetInputPort("p_WD"))
     connect(trajectory.GetOutputPort("v_WD"), controller.GetInputPort("v_WD"))
     connect(hexarotor.GetOutputPort("state"), controller.GetInputPort("plant_state"))
-    connect(controller.GetOutputPort("rotor_speed_command"),
-            hexarotor.GetInputPort("rotor_speed_command"))
+    connect(
+        controller.GetOutputPort("rotor_speed_command"),
+        hexarotor.GetInputPort("rotor_speed_command"),
+    )
     connect(wind.GetOutputPort("spatial_force"), hexarotor.GetInputPort("external_spatial_force"))
     connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("rotor_speeds"), observer.GetInputPort("rotor_speeds"))

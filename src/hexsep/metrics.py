@@ -19,7 +19,7 @@ def rmse(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray | None = None
     if len(truth) == 0:
         return {**{a: float("nan") for a in AXES}, "total": float("nan"), "samples": 0}
     mse = np.mean((estimate - truth) ** 2, axis=0)
-    return {**{a: float(np.sqrt(m)) for a, m in zip(AXES, mse)},
+    return {**{a: float(np.sqrt(m)) for a, m in zip(AXES, mse, strict=False)},
             "total": float(np.sqrt(mse.sum())), "samples": int(len(truth))}
 
 

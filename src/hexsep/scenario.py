@@ -6,7 +6,6 @@ command-line overrides (YAML snippets, later ones win) and validates every
 field before anything is built, so bad input never reaches the simulator.
 """
 
-
 import hashlib
 import math
 import os
@@ -184,8 +183,12 @@ def ValidateScenario(s: Scenario) -> None:
     c = s.controller
     if not (math.isfinite(c.period) and c.period > 0):
         raise ConfigError(f"controller.period must be > 0 [s], got {c.period}")
-    for gains in ["stiffness_translation", "damping_translation", "stiffness_rotation",
-                  "damping_rotation"]:
+    for gains in [
+        "stiffness_translation",
+        "damping_translation",
+        "stiffness_rotation",
+        "damping_rotation",
+    ]:
         values = getattr(c, gains)
         if len(values) != 3 or not all(math.isfinite(v) and v >= 0 for v in values):
             raise ConfigError(f"controller.{gains} must be 3 non-negative numbers, got {values}")
@@ -194,8 +197,16 @@ def ValidateScenario(s: Scenario) -> None:
     if max(s.observer.gain) * c.period >= 1.0:
         raise ConfigError("observer.gain * controller.period must be < 1 for a stable observer")
     t = s.trajectory
-    for name in ["takeoff_duration", "hover_duration", "approach_duration", "sinus1_duration",
-                 "sinus2_duration", "square_duration", "sinus_frequency", "square_period"]:
+    for name in [
+        "takeoff_duration",
+        "hover_duration",
+        "approach_duration",
+        "sinus1_duration",
+        "sinus2_duration",
+        "square_duration",
+        "sinus_frequency",
+        "square_period",
+    ]:
         value = getattr(t, name)
         if not (math.isfinite(value) and value >= 0):
             raise ConfigError(f"trajectory.{name} must be >= 0, got {value}")
@@ -205,7 +216,9 @@ def ValidateScenario(s: Scenario) -> None:
     if not (math.isfinite(sp.sample_period) and sp.sample_period > 0):
         raise ConfigError(f"separation.sample_period must be > 0 [s], got {sp.sample_period}")
     if sp.trigger not in ("contact", "scheduled"):
-        raise ConfigError(f"separation.trigger must be 'contact' or 'scheduled', got {sp.trigger!r}")
+        raise ConfigError(
+            f"separation.trigger must be 'contact' or 'scheduled', got {sp.trigger!r}"
+        )
     if not (math.isfinite(sp.calibration_duration) and sp.calibration_duration > 0):
         raise ConfigError("separation.calibration_duration must be > 0 [s]")
     if not (math.isfinite(sp.contact_threshold) and sp.contact_threshold > 0):

@@ -78,13 +78,17 @@ def AddVisualization(builder, hexarotor, *, meshcat) -> list:
         builder, query, meshcat, MeshcatVisualizerParams(publish_period=1 / 30)
     )
     contact = ContactVisualizer.AddToBuilder(
-        builder, hexarotor.GetOutputPort("contact_results"), query, meshcat,
+        builder,
+        hexarotor.GetOutputPort("contact_results"),
+        query,
+        meshcat,
         ContactVisualizerParams(publish_period=1 / 30, newtons_per_meter=20.0),
     )
     arrows = builder.AddNamedSystem("force_arrows", ForceArrows(meshcat))
     builder.Connect(hexarotor.GetOutputPort("state"), arrows.GetInputPort("plant_state"))
     builder.Connect(
-        builder.GetSubsystemByName("wind").GetOutputPort("F_aero_W"), arrows.GetInputPort("F_aero_W")
+        builder.GetSubsystemByName("wind").GetOutputPort("F_aero_W"),
+        arrows.GetInputPort("F_aero_W"),
     )
     builder.Connect(
         builder.GetSubsystemByName("observer").GetOutputPort("force_hat"),

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.plant import ContactResults
 from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
 from hexsep.kinematics import unpack_state

@@ -16,8 +16,6 @@ from pydrake.geometry import (
     Box,
     Cylinder,
     ProximityProperties,
-    SceneGraph,
-    Sphere,
 )
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import (
@@ -71,8 +69,11 @@ def RegisterTipCollision(plant, body, params: HexarotorParams, wall: WallParams)
     The pad's front face is at the tip E, facing body +y.
     """
     modulus, dissipation, _ = HydroelasticFromKelvinVoigt(
-        stiffness=wall.stiffness, damping=wall.damping, width=params.tip_pad_width,
-        thickness=params.tip_pad_thickness, nominal_force=wall.nominal_force,
+        stiffness=wall.stiffness,
+        damping=wall.damping,
+        width=params.tip_pad_width,
+        thickness=params.tip_pad_thickness,
+        nominal_force=wall.nominal_force,
     )
     props = ProximityProperties()
     AddCompliantHydroelasticProperties(params.tip_pad_width, modulus, props)
@@ -103,7 +104,11 @@ class HexarotorPlant(Diagram):
     """
 
     def __init__(
-        self, *, params: HexarotorParams, wall: WallParams, plant_config: MultibodyPlantConfig,
+        self,
+        *,
+        params: HexarotorParams,
+        wall: WallParams,
+        plant_config: MultibodyPlantConfig,
         control_period: float,
     ):
         super().__init__()
@@ -122,18 +127,26 @@ class HexarotorPlant(Diagram):
         plant.Finalize()
 
         w_hover = hover_rotor_speeds(params, -plant.gravity_field().gravity_vector()[2])
-        rotors = builder.AddNamedSystem("rotors", Rotors(
-            period=control_period, time_constant=params.motor_time_constant,
-            w_min=params.rotor_speed_min, w_max=params.rotor_speed_max, w_initial=w_hover,
-        ))
+        rotors = builder.AddNamedSystem(
+            "rotors",
+            Rotors(
+                period=control_period,
+                time_constant=params.motor_time_constant,
+                w_min=params.rotor_speed_min,
+                w_max=params.rotor_speed_max,
+                w_initial=w_hover,
+            ),
+        )
         spin = [1.0, -1.0] * (NUM_ROTORS // 2)
         infos = [
             PropellerInfo(body.index(), X, params.thrust_ratio, s * params.moment_ratio)
-            for X, s in zip(X_BP, spin)
+            for X, s in zip(X_BP, spin, strict=False)
         ]
         propeller = builder.AddNamedSystem("propeller", Propeller(infos))
         mux = builder.AddNamedSystem("force_mux", ExternallyAppliedSpatialForceMultiplexer(2))
-        builder.Connect(rotors.GetOutputPort("propeller_command"), propeller.get_command_input_port())
+        builder.Connect(
+            rotors.GetOutputPort("propeller_command"), propeller.get_command_input_port()
+        )
         builder.Connect(plant.get_body_poses_output_port(), propeller.get_body_poses_input_port())
         builder.Connect(propeller.get_spatial_forces_output_port(), mux.get_input_port(0))
         builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())

@@ -5,15 +5,23 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.allocation import NUM_ROTORS
 from hexsep.kinematics import rotation_vector, unpack_state
 
 GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2] in W
 
 
 def impedance_wrench(
-    x: np.ndarray, p_WD: np.ndarray, v_WD: np.ndarray, *, mass: float, inertia: np.ndarray,
-    p_BE: np.ndarray, K_p: np.ndarray, D_p: np.ndarray, K_R: np.ndarray, D_R: np.ndarray,
+    x: np.ndarray,
+    p_WD: np.ndarray,
+    v_WD: np.ndarray,
+    *,
+    mass: float,
+    inertia: np.ndarray,
+    p_BE: np.ndarray,
+    K_p: np.ndarray,
+    D_p: np.ndarray,
+    K_R: np.ndarray,
+    D_R: np.ndarray,
 ) -> np.ndarray:
     """Commanded wrench W_ctrl = (tau [N m], F [N]) in B for the plant state x.
 
@@ -63,16 +71,31 @@ class ImpedanceController(LeafSystem):
     """
 
     def __init__(
-        self, *, M_model: np.ndarray, mass: float, inertia: np.ndarray, p_BE: np.ndarray,
-        stiffness_translation, damping_translation, stiffness_rotation, damping_rotation,
-        w_min: float, w_max: float, period: float, w_initial: np.ndarray,
+        self,
+        *,
+        M_model: np.ndarray,
+        mass: float,
+        inertia: np.ndarray,
+        p_BE: np.ndarray,
+        stiffness_translation,
+        damping_translation,
+        stiffness_rotation,
+        damping_rotation,
+        w_min: float,
+        w_max: float,
+        period: float,
+        w_initial: np.ndarray,
     ):
         super().__init__()
         self._M_inv = np.linalg.inv(M_model)
         self._gains = dict(
-            mass=mass, inertia=np.asarray(inertia, dtype=float), p_BE=np.asarray(p_BE, float),
-            K_p=np.asarray(stiffness_translation, float), D_p=np.asarray(damping_translation, float),
-            K_R=np.asarray(stiffness_rotation, float), D_R=np.asarray(damping_rotation, float),
+            mass=mass,
+            inertia=np.asarray(inertia, dtype=float),
+            p_BE=np.asarray(p_BE, float),
+            K_p=np.asarray(stiffness_translation, float),
+            D_p=np.asarray(damping_translation, float),
+            K_R=np.asarray(stiffness_rotation, float),
+            D_R=np.asarray(damping_rotation, float),
         )
         self._w_min = w_min
         self._w_max = w_max
@@ -89,7 +112,9 @@ class ImpedanceController(LeafSystem):
 
     def _update(self, context, discrete_state):
         W = impedance_wrench(
-            self._state.Eval(context), self._p_WD.Eval(context), self._v_WD.Eval(context),
+            self._state.Eval(context),
+            self._p_WD.Eval(context),
+            self._v_WD.Eval(context),
             **self._gains,
         )
         if self._feedforward.HasValue(context):

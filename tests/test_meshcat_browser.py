@@ -1,0 +1,161 @@
+"""A Meshcat recording written by Simulate, opened in headless Chromium, draws the scene.
+
+Chromium renders WebGL with SwiftShader (software GL, no GPU). The checks read the
+screenshot's pixels: the wall's beige, the rotors' red and blue, and enough structure
+that a blank page or a page whose WebGL failed is rejected.
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib import image
+
+from hexsep.scenario import LoadScenario
+from hexsep.simulate import Simulate
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",  # opt in to software WebGL (the silent fallback is deprecated)
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--window-size=800,600",
+]
+LOAD_TIME = 4000  # [ms] of virtual time for the page to load before the animation's end
+
+MIN_CENTRE_STD = 0.03  # a drawn scene's centre is ~0.07; a blank page's is 0
+MIN_COLOURS = 50  # distinct 5-bit RGB colours; a drawn scene has > 100, a blank page 1
+MIN_WALL_FRACTION = 0.02  # of the image in the wall's beige; the default camera shows ~0.18
+MIN_ROTOR_PIXELS = 20  # red (front) and blue (back) rotor pixels each
+
+pytestmark = pytest.mark.browser
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="headless chromium is not installed (Debian: apt-get install chromium)"
+)
+
+
+def screenshot(page: Path, png: Path, *, animation_time: float = 0.0, flags=()) -> np.ndarray:
+    """Opens ``page`` in headless Chromium; returns the screenshot, (600, 800, 3) RGB in [0, 1].
+
+    The virtual-time budget lets the recording play ``animation_time`` [s] to its last frame.
+    """
+    profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=png.parent)
+    budget = LOAD_TIME + round(1000 * animation_time)
+    command = [
+        CHROMIUM, *CHROMIUM_FLAGS, *flags, f"--user-data-dir={profile}",
+        f"--virtual-time-budget={budget}", f"--screenshot={png}", page.resolve().as_uri(),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert png.is_file(), f"chromium wrote no screenshot:\n{result.stderr[-2000:]}"
+    return image.imread(png)[:, :, :3]
+
+
+def distinct_colours(rgb: np.ndarray) -> int:
+    q = np.round(rgb * 31).astype(int)
+    return len(np.unique(q[..., 0] * 1024 + q[..., 1] * 32 + q[..., 2]))
+
+
+def wall_mask(rgb: np.ndarray) -> np.ndarray:
+    """Pixels in the wall's beige (RGBA 0.75, 0.7, 0.6, 0.5 over Meshcat's blue-grey sky)."""
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return (r - b > 0.08) & (g - b > 0.04) & (r - g < 0.12) & (r > 0.4)
+
+
+def rotor_pixels(rgb: np.ndarray) -> tuple[int, int]:
+    """(red, blue) pixel counts: the front rotor pair is red, the other four blue."""
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    red = (r > 0.55) & (g < 0.35) & (b < 0.35)
+    blue = (b > 0.5) & (r < 0.35) & (b - g > 0.2)
+    return int(red.sum()), int(blue.sum())
+
+
+def missing_scene(rgb: np.ndarray) -> list[str]:
+    """What the screenshot lacks to count as a drawn Meshcat scene; empty when it is drawn."""
+    h, w, _ = rgb.shape
+    centre_std = float(rgb[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4].std())
+    colours = distinct_colours(rgb)
+    wall = float(wall_mask(rgb).mean())
+    problems = []
+    if centre_std < MIN_CENTRE_STD:
+        problems.append(f"centre is uniform (std {centre_std:.3f} < {MIN_CENTRE_STD})")
+    if colours < MIN_COLOURS:
+        problems.append(f"{colours} distinct colours < {MIN_COLOURS}")
+    if wall < MIN_WALL_FRACTION:
+        problems.append(f"wall colour covers {wall:.3f} < {MIN_WALL_FRACTION} of the image")
+    return problems
+
+
+def run_recording(out_dir: Path, duration: float) -> Path:
+    scenario = LoadScenario("wind_45", overrides=[f"{{duration: {duration}}}"])
+    record = out_dir / "recording.html"
+    Simulate(scenario, out_dir=out_dir, record=record, plots=False)
+    return record
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory) -> Path:
+    """A 1 s recording of wind_45 (the hexarotor still on the ground at the origin)."""
+    return run_recording(tmp_path_factory.mktemp("recording"), duration=1.0)
+
+
+def meshcat_commands(html: str) -> list[bytes]:
+    """The msgpack commands StaticHtml embeds as base64 data URIs."""
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    return [base64.b64decode(blob) for blob in blobs]
+
+
+def test_recording_is_self_contained(recording):
+    html = recording.read_text()
+    tags = re.findall(r"<(?:script|link|img|iframe)\b[^>]*>", html, flags=re.IGNORECASE)
+    assert tags, "no <script> tag: not a Meshcat page"
+    remote = [t for t in tags if re.search(r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", t, re.I)]
+    assert remote == [], f"tags load from off the machine: {remote}"
+    assert not re.search(r"""<script\b[^>]*\bsrc\s*=""", html, flags=re.IGNORECASE)
+    commands = meshcat_commands(html)
+    assert any(b"set_animation" in c[:40] for c in commands), "the recording was not published"
+    assert any(b"/hexsep/forces/wind" in c for c in commands), "no force arrows in the scene"
+
+
+@needs_chromium
+def test_recording_draws_the_scene(recording, tmp_path):
+    rgb = screenshot(recording, tmp_path / "recording.png", animation_time=1.0)
+    assert missing_scene(rgb) == []
+
+
+@needs_chromium
+def test_recording_shows_the_hexarotor_at_the_wall(tmp_path):
+    """After 10 s the hexarotor hovers in front of the wall, in the default camera's view."""
+    record = run_recording(tmp_path, duration=10.0)
+    rgb = screenshot(record, tmp_path / "recording.png", animation_time=10.0)
+    assert missing_scene(rgb) == []
+    red, blue = rotor_pixels(rgb)
+    assert red >= MIN_ROTOR_PIXELS and blue >= MIN_ROTOR_PIXELS, (red, blue)
+
+
+@needs_chromium
+def test_blank_page_is_rejected(tmp_path):
+    page = tmp_path / "blank.html"
+    page.write_text("<!doctype html><html><body></body></html>\n")
+    rgb = screenshot(page, tmp_path / "blank.png")
+    assert len(missing_scene(rgb)) == 3
+    assert rotor_pixels(rgb) == (0, 0)
+
+
+@needs_chromium
+def test_recording_without_webgl_is_rejected(recording, tmp_path):
+    rgb = screenshot(recording, tmp_path / "no_webgl.png", flags=["--disable-webgl"])
+    assert len(missing_scene(rgb)) == 3
