@@ -70,6 +70,44 @@ def bench(repeats: int, n_cali: int, n_prio: int, calls: int) -> dict[str, float
     }
 
 
+def bench_block(calls: int) -> dict[str, float]:
+    """Per-call cost [s] of the in-loop DisturbanceSeparator: output after the fit, and a sample.
+
+    Drives the block through 10 s hover + 15 s calibration (scheduled), then times
+    ``F_inte_hat`` evaluations with a new input each call (no cache hit) and the
+    20 Hz sampling update in the interaction state.
+    """
+    from pydrake.systems.analysis import Simulator
+
+    from hexsep.systems.separator import DisturbanceSeparator
+
+    F_prio, F_cali = synthetic_forces(200, 300, seed=0)
+    samples = np.vstack([F_prio, F_cali, F_cali])
+    block = DisturbanceSeparator(
+        method="thesis", seed=0, sample_period=0.05, hover_start=0.0,
+        calibration_duration=15.0, trigger="scheduled", scheduled_time=10.0,
+    )
+    simulator = Simulator(block)
+    context = simulator.get_mutable_context()
+    port = block.get_input_port(0).FixValue(context, samples[0])
+    for k in range(1, 501):
+        port.GetMutableData().set_value(samples[k])
+        simulator.AdvanceTo(k * 0.05 - 1e-9)
+    assert block.state(context).diagnostics is not None
+    output = block.GetOutputPort("F_inte_hat")
+    start = time.perf_counter()
+    for k in range(calls):
+        port.GetMutableData().set_value(samples[k % len(samples)])
+        output.Eval(context)
+    output_s = (time.perf_counter() - start) / calls
+    start = time.perf_counter()
+    for k in range(501, 701):
+        port.GetMutableData().set_value(samples[k])
+        simulator.AdvanceTo(k * 0.05 - 1e-9)
+    update_s = (time.perf_counter() - start) / 200
+    return {"block_output_s": output_s, "block_sample_s": update_s}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20, help="timed repeats (median)")
@@ -80,6 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     figures = bench(args.repeats, args.n_cali, args.n_prio, args.calls)
+    figures.update(bench_block(args.calls))
     print(
         f"fit ({args.n_cali} x 3 cali, {args.n_prio} x 3 prio, {figures['fit_n_iter']} "
         f"FastICA iterations): median {figures['fit_median_s'] * 1e3:.2f} ms "
@@ -87,6 +126,10 @@ def main(argv: list[str] | None = None) -> None:
         f"over {args.repeats} repeats"
     )
     print(f"separate (one 3-vector): median {figures['separate_median_s'] * 1e6:.2f} us per call")
+    print(
+        f"in-loop DisturbanceSeparator: F_inte_hat output {figures['block_output_s'] * 1e6:.1f} us"
+        f" per call, 20 Hz sample update {figures['block_sample_s'] * 1e6:.1f} us per sample"
+    )
     if args.json is not None:
         args.json.write_text(json.dumps(figures, indent=2) + "\n")
         print(f"wrote {args.json}")
