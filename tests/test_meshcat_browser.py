@@ -8,8 +8,10 @@ that a blank page or a page whose WebGL failed is rejected.
 from __future__ import annotations
 
 import base64
+import os
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -35,6 +37,8 @@ CHROMIUM_FLAGS = [
     "--window-size=800,600",
 ]
 LOAD_TIME = 4000  # [ms] of virtual time for the page to load before the animation's end
+CHROMIUM_TIMEOUT = 30  # [s] of wall time for one screenshot
+CHROMIUM_ATTEMPTS = 2
 
 MIN_CENTRE_STD = 0.03  # a drawn scene's centre is ~0.07; a blank page's is 0
 MIN_COLOURS = 50  # distinct 5-bit RGB colours; a drawn scene has > 100, a blank page 1
@@ -47,18 +51,38 @@ needs_chromium = pytest.mark.skipif(
 )
 
 
+def run_chromium(command: list[str], *, timeout: float) -> subprocess.CompletedProcess | None:
+    """Runs ``command`` in its own process group; kills the group and returns None on timeout."""
+    with subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    ) as process:
+        try:
+            stdout, stderr = process.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+            return None
+    return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
+
+
 def screenshot(page: Path, png: Path, *, animation_time: float = 0.0, flags=()) -> np.ndarray:
     """Opens ``page`` in headless Chromium; returns the screenshot, (600, 800, 3) RGB in [0, 1].
 
     The virtual-time budget lets the recording play ``animation_time`` [s] to its last frame.
+    Chromium takes 2-6 s; a rare run hangs, so a timed-out run is tried once more.
     """
-    profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=png.parent)
     budget = LOAD_TIME + round(1000 * animation_time)
-    command = [
-        CHROMIUM, *CHROMIUM_FLAGS, *flags, f"--user-data-dir={profile}",
-        f"--virtual-time-budget={budget}", f"--screenshot={png}", page.resolve().as_uri(),
-    ]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=60)
+    for _ in range(CHROMIUM_ATTEMPTS):
+        profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=png.parent)
+        command = [
+            CHROMIUM, *CHROMIUM_FLAGS, *flags, f"--user-data-dir={profile}",
+            f"--virtual-time-budget={budget}", f"--screenshot={png}", page.resolve().as_uri(),
+        ]
+        result = run_chromium(command, timeout=CHROMIUM_TIMEOUT)
+        if result is not None:
+            break
+    else:
+        pytest.fail(f"chromium timed out {CHROMIUM_ATTEMPTS} times after {CHROMIUM_TIMEOUT} s")
     assert result.returncode == 0, result.stderr[-2000:]
     assert png.is_file(), f"chromium wrote no screenshot:\n{result.stderr[-2000:]}"
     return image.imread(png)[:, :, :3]

@@ -180,6 +180,11 @@ def Simulate(
         simulated=context.get_time(), diverged=diverged,
     )
     result = RunResult(scenario, series, summary, loop=loop, separator_state=separator_state)
+    if record is not None:
+        loop.visualizers[0].StopRecording()
+        loop.visualizers[0].PublishRecording()
+        write_text(Path(record), meshcat.StaticHtml())
+        result.files.append(Path(record))
     if out_dir is not None:
         out = Path(out_dir)
         write_series(out / "timeseries.csv", series)
@@ -188,12 +193,8 @@ def Simulate(
             from hexsep.plots import PlotRun
 
             result.files.extend(PlotRun(result, out))
-        if record is not None:
-            loop.visualizers[0].StopRecording()
-            loop.visualizers[0].PublishRecording()
-            write_text(Path(record), meshcat.StaticHtml())
-            result.files.append(Path(record))
-        summary["files"] = [p.name for p in result.files] + ["summary.json"]
+        summary["files"] = [str(p.relative_to(out)) if p.is_relative_to(out) else str(p)
+                            for p in result.files] + ["summary.json"]
         write_summary(out / "summary.json", summary)
         result.files.append(out / "summary.json")
     if diverged is not None:

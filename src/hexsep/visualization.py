@@ -10,10 +10,10 @@ from pydrake.systems.framework import LeafSystem
 
 from hexsep.kinematics import unpack_state
 
-ARROW_SCALE = 0.1  # [m/N] arrow length per newton
-ARROWS = {  # name -> colour; each arrow is drawn at the body origin
-    "wind": Rgba(0.1, 0.5, 1.0, 1.0),
-    "observed": Rgba(1.0, 0.5, 0.0, 1.0),
+ARROW_SCALE = 0.4  # [m/N] arrow length per newton
+ARROWS = {  # name -> (colour, shaft radius [m]); each arrow starts at the body origin
+    "wind": (Rgba(0.1, 0.5, 1.0, 1.0), 0.03),  # thick, so the observed arrow shows inside it
+    "observed": (Rgba(1.0, 0.5, 0.0, 1.0), 0.015),
 }
 
 
@@ -50,11 +50,12 @@ class ForceArrows(LeafSystem):
         self._state = self.DeclareVectorInputPort("plant_state", 13)
         self._wind = self.DeclareVectorInputPort("F_aero_W", 3)
         self._observed = self.DeclareVectorInputPort("F_obse_B", 3)
-        for name, color in ARROWS.items():
+        for name, (color, radius) in ARROWS.items():
             path = f"{prefix}/{name}/scaled"
-            meshcat.SetObject(f"{path}/shaft", Cylinder(0.008, 1.0), color)
+            meshcat.SetObject(f"{path}/shaft", Cylinder(radius, 1.0), color)
             meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, 0.5]))
-            meshcat.SetObject(f"{prefix}/{name}/head", MeshcatCone(0.05, 0.02, 0.02), color)
+            head = MeshcatCone(0.08, 2 * radius, 2 * radius)
+            meshcat.SetObject(f"{prefix}/{name}/head", head, color)
         self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
 
     def _publish(self, context):
@@ -66,7 +67,7 @@ class ForceArrows(LeafSystem):
             base = f"{self._prefix}/{name}"
             self._meshcat.SetTransform(base, X_WA, t)
             self._meshcat.SetProperty(f"{base}/scaled", "scale", [1.0, 1.0, max(length, 1e-4)], t)
-            head = RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length + 0.05])
+            head = RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length + 0.08])
             self._meshcat.SetTransform(f"{base}/head", head, t)
             self._meshcat.SetProperty(base, "visible", length > 1e-3, t)
 
@@ -94,5 +95,5 @@ def AddVisualization(builder, hexarotor, *, meshcat) -> list:
         builder.GetSubsystemByName("observer").GetOutputPort("force_hat"),
         arrows.GetInputPort("F_obse_B"),
     )
-    meshcat.SetCameraPose([-2.5, 1.0, 2.5], [0.0, 4.5, 1.0])
+    meshcat.SetCameraPose([-3.0, -2.5, 2.0], [0.0, 1.5, 0.5])  # take-off point and wall
     return [visualizer, contact, arrows]
