@@ -5,18 +5,14 @@
 
 import numpy as np
 
+from hexsep.experiments import static_push
 from hexsep.scenario import LoadScenario
 from hexsep.simulate import Simulate
 
 
 def main() -> None:
-    import sys
-
-    sys.path.insert(0, "tests")
-    from test_wall import _static_push
-
-    depth_4, _, _ = _static_push(4.0)
-    depth_6, _, _ = _static_push(6.0)
+    depth_4, _, _ = static_push(4.0)
+    depth_6, _, _ = static_push(6.0)
     print(f"wall: effective stiffness between 4 and 6 N: {2.0 / (depth_6 - depth_4):.0f} N/m "
           "(thesis K = 2260 N/m)")
     s = Simulate(LoadScenario("no_disturbance", overrides=["{duration: 30.0}"]), plots=False).series

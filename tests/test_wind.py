@@ -43,10 +43,12 @@ def test_mean_sine_and_noise_levels():
     assert abs(coef[2]) < 0.01
     residual = x - basis @ coef
     assert residual.std() == pytest.approx(0.1, rel=0.1)
-    # Held for noise_period = 10 ms: 10 equal samples per hold.
-    assert np.all(np.diff(residual[:10] - 0.1 * 0) == pytest.approx(
-        np.diff(0.1 * np.sin(2 * np.pi * 3 * t[:10])) * 0 + np.diff(residual[:10]))
-    )
+    # The noise is C n_k with n_k the scenario's k-th sample, held for noise_period; at
+    # t = k * period exactly the k-th update has not run yet (Drake updates at step start).
+    deterministic = 2.0 + 0.1 * np.sin(2 * np.pi * 3 * t)
+    k = np.maximum(np.ceil(t / WIND.noise_period - 1e-9).astype(int) - 1, 0)
+    noise = np.array([wind_noise(0, i) for i in k])
+    np.testing.assert_allclose(x, deterministic + 0.1 * noise, atol=1e-12)
 
 
 def test_noise_is_held_for_its_period():

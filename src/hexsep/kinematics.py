@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2], Drake's default gravity field, in W
+
 
 def rotation_from_quaternion(q: np.ndarray) -> np.ndarray:
     """R_WB (3x3) of the quaternion q = (w, x, y, z); q need not be normalised."""

@@ -58,34 +58,36 @@ def plot_position(series: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_disturbances(series: dict, path: Path) -> Path:
-    """True disturbance force and its components, interaction and wind, in B (Fig. 4.9)."""
+def _plot_axes(series: dict, curves: list, title: str, path: Path, *, marks: bool) -> Path:
+    """One subplot per body axis; ``curves`` are (array (n, 3), style, label)."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    total = series["F_inte"] + series["F_aero"]
     for i, ax in enumerate(axes):
-        ax.plot(series["t"], total[:, i], "k", lw=1, label="F_dist = F_inte + F_aero")
-        ax.plot(series["t"], series["F_inte"][:, i], label="F_inte (contact)")
-        ax.plot(series["t"], series["F_aero"][:, i], label="F_aero (wind)")
+        for values, style, label in curves:
+            ax.plot(series["t"], values[:, i], style, lw=1, label=label)
         ax.set_ylabel(f"F_{AXES[i]} [N]")
+        if marks:
+            _mark_separation(ax, series)
     axes[0].legend(loc="lower left", fontsize=8)
-    axes[0].set_title("Disturbance force and its components, body frame")
+    axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
     return _save(fig, path)
+
+
+def plot_disturbances(series: dict, path: Path) -> Path:
+    """True disturbance force and its components, interaction and wind, in B (Fig. 4.9)."""
+    curves = [(series["F_inte"] + series["F_aero"], "k", "F_dist = F_inte + F_aero"),
+              (series["F_inte"], "C0", "F_inte (contact)"),
+              (series["F_aero"], "C1", "F_aero (wind)")]
+    return _plot_axes(series, curves, "Disturbance force and its components, body frame", path,
+                      marks=False)
 
 
 def plot_observer(series: dict, path: Path) -> Path:
     """Wrench observer output against the true disturbance force, in B (Fig. 4.10)."""
-    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    total = series["F_inte"] + series["F_aero"]
-    for i, ax in enumerate(axes):
-        ax.plot(series["t"], total[:, i], "k", lw=1, label="true F_dist")
-        ax.plot(series["t"], series["F_obse"][:, i], "C1", lw=1, label="observed F_obse")
-        ax.set_ylabel(f"F_{AXES[i]} [N]")
-        _mark_separation(ax, series)
-    axes[0].legend(loc="lower left", fontsize=8)
-    axes[0].set_title("Wrench observer vs true disturbance, body frame")
-    axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    curves = [(series["F_inte"] + series["F_aero"], "k", "true F_dist"),
+              (series["F_obse"], "C1", "observed F_obse")]
+    return _plot_axes(series, curves, "Wrench observer vs true disturbance, body frame", path,
+                      marks=True)
 
 
 def plot_components(series: dict, diagnostics: dict, path: Path) -> Path:

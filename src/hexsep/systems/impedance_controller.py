@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import rotation_vector, unpack_state
-
-GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2] in W
+from hexsep.kinematics import GRAVITY_W, rotation_vector, unpack_state
 
 
 def impedance_wrench(
@@ -40,7 +38,7 @@ def impedance_wrench(
     F_E_B = R_BW @ (K_p * (p_WD - p_WE) + D_p * (v_WD - v_WE))
     w_B = R_BW @ w_W
     tau = K_R * rotation_vector(R_BW) - D_R * w_B + np.cross(w_B, inertia @ w_B)
-    F_g_B = R_BW @ (-mass * GRAVITY)
+    F_g_B = R_BW @ (-mass * GRAVITY_W)
     return np.concatenate([tau + np.cross(p_BE, F_E_B), F_E_B + F_g_B])
 
 

@@ -25,7 +25,8 @@ def _blend(tau: float) -> tuple[float, float]:
 
 
 def desired_state(
-    t: float, traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float
+    t: float, traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float,
+    starts: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """(p_WD [m], v_WD [m/s], phase index) of the end-effector set point at time t.
 
@@ -34,8 +35,10 @@ def desired_state(
     2. hover there; 3. approach: y_d moves (quintic) to wall_y + push_depth,
        behind the wall; 4. sinus1, 5. sinus2: x_d = A sin(2 pi f tau);
     6. square: x_d = A sign(sin(2 pi tau / period)); then hold.
+    ``starts`` may pass :func:`phase_start_times` precomputed.
     """
-    starts = phase_start_times(traj)
+    if starts is None:
+        starts = phase_start_times(traj)
     phase = int(np.searchsorted(starts, t, side="right")) - 1
     phase = min(max(phase, 0), 6)
     tau = t - starts[min(phase, 5)]
@@ -83,6 +86,7 @@ class TrajectorySource(LeafSystem):
         self._traj = traj
         self._p_WE0 = np.asarray(p_WE0, dtype=float).copy()
         self._wall_y = wall_y
+        self._starts = phase_start_times(traj)
         self._desired = DeclareArrayCache(
             self, "desired", 7, self._calc_desired, {self.time_ticket()}
         )
@@ -95,10 +99,11 @@ class TrajectorySource(LeafSystem):
 
     def _calc_desired(self, context) -> np.ndarray:
         p, v, phase = desired_state(
-            context.get_time(), self._traj, p_WE0=self._p_WE0, wall_y=self._wall_y
+            context.get_time(), self._traj, p_WE0=self._p_WE0, wall_y=self._wall_y,
+            starts=self._starts,
         )
         return np.concatenate([p, v, [phase]])
 
     def end_time(self) -> float:
         """Time [s] at which the last phase (square) ends."""
-        return float(phase_start_times(self._traj)[-1])
+        return float(self._starts[-1])

@@ -5,10 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import unpack_state
+from hexsep.kinematics import GRAVITY_W, unpack_state
 from hexsep.systems._cache import DeclareArrayCache
-
-GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2] in W
 
 
 def body_twist(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -30,7 +28,7 @@ def momentum_rate_model(
     ad_T^T P = (-w x (I w), -w x (m v)); W_g = (0, m R_WB^T g).
     """
     rigid = -np.concatenate([np.cross(w_B, P[:3]), np.cross(w_B, P[3:])])
-    gravity = np.concatenate([np.zeros(3), mass * (R_WB.T @ GRAVITY)])
+    gravity = np.concatenate([np.zeros(3), mass * (R_WB.T @ GRAVITY_W)])
     return rigid + gravity + W_p
 
 
@@ -76,9 +74,14 @@ class WrenchObserver(LeafSystem):
         initial = np.zeros(6) if delta_initial is None else np.asarray(delta_initial, float)
         self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # [R_WB (9, row-major), w_B (3), P (6)]: computed once per plant state, used by
+        # both the update and the output.
+        self._kinematics = DeclareArrayCache(
+            self, "momentum", 18, self._calc_momentum, {self._plant_state.ticket()}
+        )
         self._wrench_hat = DeclareArrayCache(
             self, "wrench_hat", 6, self._calc_wrench_hat,
-            {self.xd_ticket(), self._plant_state.ticket()},
+            {self.xd_ticket(), self._kinematics.ticket()},
         )
         self.DeclareVectorOutputPort(
             "wrench_hat", 6, lambda c, o: o.set_value(self._wrench_hat.Eval(c)),
@@ -89,16 +92,18 @@ class WrenchObserver(LeafSystem):
             prerequisites_of_calc={self._wrench_hat.ticket()},
         )
 
-    def _momentum(self, context):
+    def _calc_momentum(self, context) -> np.ndarray:
         R_WB, w_B, v_B = body_twist(self._plant_state.Eval(context))
-        return R_WB, w_B, generalized_momentum(w_B, v_B, self._mass, self._inertia)
+        P = generalized_momentum(w_B, v_B, self._mass, self._inertia)
+        return np.concatenate([R_WB.ravel(), w_B, P])
 
     def _calc_wrench_hat(self, context) -> np.ndarray:
-        _, _, P = self._momentum(context)
+        P = self._kinematics.Eval(context)[12:]
         return self._K_0 * (P - context.get_discrete_state_vector().value())
 
     def _update(self, context, discrete_state):
-        R_WB, w_B, P = self._momentum(context)
+        k = self._kinematics.Eval(context)
+        R_WB, w_B, P = k[:9].reshape(3, 3), k[9:12], k[12:]
         w = self._rotor_speeds.Eval(context)
         f = momentum_rate_model(R_WB, w_B, P, self._M @ (np.abs(w) * w), self._mass)
         delta = context.get_discrete_state_vector().value()
