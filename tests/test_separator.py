@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from hexsep.separation import make_separator
+from hexsep.offline import BASELINE, separation_windows
+from hexsep.scenario import LoadScenario
+from hexsep.separation import SEPARATION_METHODS, make_separator
+from hexsep.simulate import Simulate
 from hexsep.systems.separator import (
     CALIBRATION,
     INTERACTION,
@@ -99,13 +102,26 @@ def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
     np.testing.assert_array_equal(s["F_obse"][hover], state.F_prio)
     start = np.argmax(s["phase"] == 1) - 1
     np.testing.assert_array_equal(s["F_obse"][start:start + len(state.F_cali)], state.F_cali)
-    offline = make_separator("thesis", seed=wind_45_run.scenario.seed).fit(
-        s["F_obse"][hover], s["F_obse"][start:start + len(state.F_cali)])
-    for name in ["W", "A", "mu", "similarity", "A_filt"]:
+    F_prio, F_cali = separation_windows(s, 8.0, len(state.F_cali))
+    np.testing.assert_array_equal(F_prio, state.F_prio)
+    np.testing.assert_array_equal(F_cali, state.F_cali)
+    offline = make_separator("thesis", seed=wind_45_run.scenario.seed).fit(F_prio, F_cali)
+    for name in ["W", "A", "mu", "similarity", "A_filt", "offset"]:
         np.testing.assert_array_equal(getattr(offline, name), getattr(state.diagnostics, name))
     interaction = s["phase"] == 2
     np.testing.assert_allclose(s["F_inte_hat"][interaction] + s["F_aero_hat"][interaction],
                                s["F_obse"][interaction], rtol=0, atol=1e-12)
+
+
+def test_offline_comparison_of_the_thesis_method_equals_the_in_loop_metrics(wind_45_run):
+    methods = wind_45_run.summary["methods"]
+    assert set(methods) == {*SEPARATION_METHODS, BASELINE}
+    assert methods["thesis"] == wind_45_run.summary["metrics"]["rmse_separated"]
+    s, state = wind_45_run.series, wind_45_run.separator_state
+    interaction = s["phase"] == 2
+    baseline = s["F_obse"][interaction] - state.F_prio.mean(axis=0) - s["F_inte"][interaction]
+    assert methods[BASELINE]["total"] == pytest.approx(
+        np.sqrt(np.sum(np.mean(baseline**2, axis=0))), rel=1e-12)
 
 
 def test_contact_triggers_calibration_in_closed_loop(wind_45_run):
@@ -119,14 +135,40 @@ def test_contact_triggers_calibration_in_closed_loop(wind_45_run):
     assert summary["separation"]["fitted"]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "Does not reproduce Table 4.1 in hexsep's physics: with Coulomb friction (SPEC §3.2) and the "
-    "observer's low-pass, the wind's fluctuating part is too small next to friction and the "
-    "normal-force transients for FastICA to give it an IC of its own (see CHANGELOG 0.1.0)."))
-def test_wind_45_picks_the_wind_ic(wind_45_run):
-    s, d = wind_45_run.series, wind_45_run.separator_state.diagnostics
+def wind_correlations(run) -> list[float]:
+    """|corr| of each IC with the true wind along its direction, over calibration."""
+    s, d = run.series, run.separator_state.diagnostics
     calibration = s["phase"] == 1
     S = (s["F_obse"][calibration] - d.mu) @ d.W.T
     wind = s["F_aero"][calibration] @ (np.array([1.0, 1.0, 0.0]) / np.sqrt(2))
-    corr = [abs(np.corrcoef(S[:, i], wind)[0, 1]) for i in range(3)]
-    assert d.chosen_ic == int(np.argmax(corr)) and max(corr) > 0.5
+    return [abs(np.corrcoef(S[:, i], wind)[0, 1]) for i in range(3)]
+
+
+def picks_the_wind_ic(run) -> bool:
+    """The chosen IC is the one that follows the wind, at least twice as well as the others."""
+    corr = wind_correlations(run)
+    chosen = run.separator_state.diagnostics.chosen_ic
+    others = [c for i, c in enumerate(corr) if i != chosen]
+    return corr[chosen] >= 2.0 * max(others)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "Does not reproduce Table 4.1 with Coulomb friction mu = 0.3 (SPEC §3.2): friction along x, "
+    "the normal force along y and the wind in the x-y plane are three sources in two "
+    "informative channels (z carries none), so FastICA cannot give the wind an IC of its own; "
+    "see test_wind_45_without_friction_picks_the_wind_ic and REPORT.md."))
+def test_wind_45_picks_the_wind_ic(wind_45_run):
+    assert picks_the_wind_ic(wind_45_run)
+
+
+@pytest.fixture(scope="module")
+def frictionless_wind_45_run():
+    """wind_45 with the thesis's contact: its viscous 0.1 N s/m friction is ~0, so mu = 0."""
+    return Simulate(LoadScenario("wind_45", overrides=[
+        "{wall: {friction: 0.0}}", "{duration: 36.0}"]), plots=False)
+
+
+def test_wind_45_without_friction_picks_the_wind_ic(frictionless_wind_45_run):
+    """Table 4.1's case under the thesis's contact model: the wind IC is the chosen one."""
+    assert frictionless_wind_45_run.summary["separation"]["fitted"]
+    assert picks_the_wind_ic(frictionless_wind_45_run), wind_correlations(frictionless_wind_45_run)

@@ -12,8 +12,11 @@ from pydrake.systems.analysis import Simulator
 from hexsep.diagram import ClosedLoop, MakeClosedLoop
 from hexsep.kinematics import rotation_from_quaternion, rpy_from_rotation, tilt_angle
 from hexsep.metrics import separation_metrics
+from hexsep.offline import BASELINE, compare_methods
 from hexsep.results import write_series, write_summary, write_text
 from hexsep.scenario import Scenario, ScenarioHash
+from hexsep.separation import SEPARATION_METHODS
+from hexsep.systems.separator import calibration_samples
 from hexsep.systems.trajectory import PHASE_NAMES, phase_start_times
 
 MAX_DISTANCE = 100.0  # [m] from the origin before a run counts as diverged
@@ -84,6 +87,14 @@ def _first_time(series: dict, phase: int) -> float | None:
     return float(series["t"][hits[0]]) if len(hits) else None
 
 
+def _compare_methods(scenario: Scenario, series: dict, starts) -> dict:
+    sp = scenario.separation
+    return compare_methods(
+        series, [*sorted(SEPARATION_METHODS), BASELINE], seed=scenario.seed,
+        hover_start=float(starts[1]),
+        calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period))
+
+
 def summarize(
     scenario: Scenario, series: dict, *, separator_state, wall_time: float, simulated: float,
     diverged: SimulationDiverged | None,
@@ -111,6 +122,7 @@ def summarize(
             series["F_inte"][interaction].mean(axis=0) if interaction.any() else None
         ),
         "metrics": separation_metrics(series),
+        "methods": _compare_methods(scenario, series, starts) if diagnostics is not None else {},
         "separation": {
             "method": scenario.separation.method,
             "fitted": diagnostics is not None,

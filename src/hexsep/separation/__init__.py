@@ -8,6 +8,7 @@ Split the observed disturbance force in the body frame B [N] into an interaction
     F_inte_hat, F_aero_hat = separator.transform(F_obse)
 """
 
+from hexsep.separation.centred import CentredSeparator
 from hexsep.separation.core import (
     MIN_CALIBRATION_SAMPLES,
     MIN_PRIOR_SAMPLES,
@@ -26,6 +27,7 @@ from hexsep.separation.registry import SEPARATION_METHODS, make_separator, regis
 from hexsep.separation.thesis import ThesisSeparator
 
 __all__ = [
+    "CentredSeparator",
     "MIN_CALIBRATION_SAMPLES",
     "MIN_PRIOR_SAMPLES",
     "SAMPLE_PERIOD",

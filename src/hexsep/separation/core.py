@@ -66,6 +66,8 @@ class SeparationDiagnostics:
     converged : False if FastICA hit max_iter or warned.
     window_length : samples per window in the similarity comparison.
     fit_warnings : messages of the warnings caught during the fit.
+    offset : (3,) constant added back after re-mixing, F_inte_hat = A_filt W (F - mu) + offset
+        [N]; None means mu (the thesis-faithful, scikit-learn ``inverse_transform`` offset).
     """
 
     W: NDArray[np.float64]
@@ -78,9 +80,12 @@ class SeparationDiagnostics:
     converged: bool
     window_length: int
     fit_warnings: tuple[str, ...] = field(default=())
+    offset: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
-        for name in ("W", "A", "mu", "similarity", "A_filt"):
+        if self.offset is None:
+            object.__setattr__(self, "offset", self.mu)
+        for name in ("W", "A", "mu", "similarity", "A_filt", "offset"):
             value = np.array(getattr(self, name), dtype=float)
             value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -103,6 +108,7 @@ class SeparationDiagnostics:
             "converged": self.converged,
             "window_length": self.window_length,
             "fit_warnings": list(self.fit_warnings),
+            "offset": self.offset.tolist(),
         }
 
 
@@ -278,7 +284,11 @@ def filtered_mixing(A: ArrayLike, chosen_ic: int) -> NDArray[np.float64]:
 
 
 def separate(
-    F_obse: ArrayLike, W: ArrayLike, mu: ArrayLike, A_filt: ArrayLike
+    F_obse: ArrayLike,
+    W: ArrayLike,
+    mu: ArrayLike,
+    A_filt: ArrayLike,
+    offset: ArrayLike | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Split observed forces into interaction and other parts (eq. 3.2-3.3, corrected).
 
@@ -296,6 +306,7 @@ def separate(
     W : (3, 3) unmixing matrix [1/N].
     mu : (3,) calibration mean in B [N].
     A_filt : (3, 3) filtered mixing matrix [N].
+    offset : (3,) constant added after re-mixing [N]; None means mu (the thesis's choice).
 
     Returns
     -------
@@ -308,5 +319,5 @@ def separate(
         raise SeparationError(
             f"F_obse must have shape (..., {W.shape[-1]}), got shape {F_obse.shape}"
         )
-    F_inte_hat = ((F_obse - mu) @ W.T) @ A_filt.T + mu
+    F_inte_hat = ((F_obse - mu) @ W.T) @ A_filt.T + (mu if offset is None else offset)
     return F_inte_hat, F_obse - F_inte_hat

@@ -100,9 +100,7 @@ class ThesisSeparator(Separator):
         n_iter = int(ica.n_iter_)
         converged = n_iter < self.max_iter and not not_converged
 
-        similarity, window_length = similarity_coefficients(
-            unmix(F_prio, W, mu), unmix(F_cali, W, mu)
-        )
+        similarity, window_length = self.similarity(unmix(F_prio, W, mu), unmix(F_cali, W, mu))
         chosen_ic = int(np.argmin(similarity))
         messages = tuple(str(w.message) for w in not_converged)
         self.diagnostics = SeparationDiagnostics(
@@ -116,6 +114,7 @@ class ThesisSeparator(Separator):
             converged=converged,
             window_length=window_length,
             fit_warnings=messages,
+            offset=self.offset(F_prio, mu),
         )
         if not converged:
             warnings.warn(
@@ -126,6 +125,16 @@ class ThesisSeparator(Separator):
             )
         return self.diagnostics
 
+    def similarity(
+        self, S_prio: NDArray[np.float64], S_cali: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], int]:
+        """Similarity coefficient of each IC and the window length (§3.2.1, step 3)."""
+        return similarity_coefficients(S_prio, S_cali)
+
+    def offset(self, F_prio: NDArray[np.float64], mu: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Constant added back after re-mixing: mu, as scikit-learn's inverse_transform."""
+        return mu
+
     def transform(self, F_obse: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Return (F_inte_hat, F_aero_hat), each shaped like F_obse (..., 3), in B [N]."""
         if self.diagnostics is None:
@@ -135,4 +144,4 @@ class ThesisSeparator(Separator):
         F_obse = np.asarray(F_obse, dtype=float)
         check_finite(F_obse, "F_obse")
         d = self.diagnostics
-        return separate(F_obse, d.W, d.mu, d.A_filt)
+        return separate(F_obse, d.W, d.mu, d.A_filt, d.offset)

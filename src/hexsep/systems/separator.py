@@ -38,6 +38,11 @@ class SeparatorState:
         return copy.copy(self)
 
 
+def calibration_samples(calibration_duration: float, sample_period: float) -> int:
+    """Samples in the calibration window: round(duration / T_s), at least one."""
+    return max(1, round(calibration_duration / sample_period))
+
+
 def contact_detected(F_obse: np.ndarray, F_prio: np.ndarray, threshold: float) -> bool:
     """True when the force along body +y (the end-effector axis) leaves the hover baseline.
 
@@ -80,7 +85,7 @@ class DisturbanceSeparator(LeafSystem):
         self._method = method
         self._seed = seed
         self._hover_start = hover_start
-        self._calibration_samples = max(1, round(calibration_duration / sample_period))
+        self._calibration_samples = calibration_samples(calibration_duration, sample_period)
         self._trigger = trigger
         self._threshold = contact_threshold
         self._scheduled_time = scheduled_time
@@ -151,7 +156,7 @@ class DisturbanceSeparator(LeafSystem):
         d = self.state(context).diagnostics
         if d is None:
             return F
-        return separate(F, d.W, d.mu, d.A_filt)[0]
+        return separate(F, d.W, d.mu, d.A_filt, d.offset)[0]
 
     def _calc_inte(self, context, output):
         output.set_value(self._inte(context))
