@@ -3,7 +3,7 @@
 This is the only place where blocks are connected::
 
     trajectory --p_WD, v_WD--> controller --w_cmd--> hexarotor (plant, rotors, propellers, wall)
-    wind --spatial_force--> hexarotor           hexarotor --state--> controller, observer
+    wind (+ tether) --spatial_force--> hexarotor    hexarotor --state--> controller, observer
     hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
     hexarotor --contact_results--> interaction_sensor (truth F_inte)
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, VectorLogSink
 
@@ -22,6 +23,7 @@ from hexsep.systems.contact_sensor import InteractionSensor
 from hexsep.systems.hexarotor import HexarotorPlant
 from hexsep.systems.impedance_controller import ImpedanceController
 from hexsep.systems.separator import DisturbanceSeparator
+from hexsep.systems.tether import TetherSource
 from hexsep.systems.trajectory import TrajectorySource, phase_start_times
 from hexsep.systems.wind import WindSource
 from hexsep.systems.wrench_observer import WrenchObserver
@@ -34,6 +36,7 @@ LOGGED_SIGNALS = {
     "wrench_obse": ("observer", "wrench_hat"),
     "wrench_inte": ("interaction_sensor", "interaction_wrench"),
     "F_aero_W": ("wind", "F_aero_W"),
+    "F_tether_W": ("tether", "F_tether_W"),
     "F_inte_hat": ("separator", "F_inte_hat"),
     "F_aero_hat": ("separator", "F_aero_hat"),
     "phase": ("separator", "phase"),
@@ -92,6 +95,14 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             s.wind,
             body_index=hexarotor.body().index(),
             seed=s.seed,
+        ),
+    )
+    tether = builder.AddNamedSystem(
+        "tether",
+        TetherSource(
+            s.tether,
+            body_index=hexarotor.body().index(),
+            num_states=hexarotor.GetOutputPort("state").size(),
         ),
     )
     c = s.controller
@@ -153,7 +164,16 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
         controller.GetOutputPort("rotor_speed_command"),
         hexarotor.GetInputPort("rotor_speed_command"),
     )
-    connect(wind.GetOutputPort("spatial_force"), hexarotor.GetInputPort("external_spatial_force"))
+    if s.tether.enabled:
+        forces = builder.AddNamedSystem(
+            "disturbance_forces", ExternallyAppliedSpatialForceMultiplexer(2))
+        connect(wind.GetOutputPort("spatial_force"), forces.get_input_port(0))
+        connect(tether.GetOutputPort("spatial_force"), forces.get_input_port(1))
+        connect(forces.get_output_port(), hexarotor.GetInputPort("external_spatial_force"))
+    else:
+        connect(wind.GetOutputPort("spatial_force"),
+                hexarotor.GetInputPort("external_spatial_force"))
+    connect(hexarotor.GetOutputPort("state"), tether.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("rotor_speeds"), observer.GetInputPort("rotor_speeds"))
     connect(observer.GetOutputPort("force_hat"), separator.GetInputPort("F_obse"))

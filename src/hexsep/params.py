@@ -79,6 +79,25 @@ class WindParams:
     noise_period: float = 0.01  # [s] sample-and-hold period of the Gaussian noise
 
 
+@dataclass
+class TetherParams:
+    """An elastic tether from a ground anchor to the body origin (a fourth disturbance).
+
+    Tension T = max(0, tension + stiffness (d - reference_length) + sway_amplitude
+    sin(2 pi sway_frequency t)), d = |p_WB - anchor|, pulling the body towards the anchor. It
+    stands for the cable of the thesis's experiments (§5.2, §6.2): a force that changes with
+    the UAV's position and has a spectrum of its own.
+    """
+
+    enabled: bool = False
+    anchor: list[float] = field(default_factory=lambda: [-3.0, 2.0, 0.0])  # [m] in W
+    tension: float = 1.0  # [N] at the reference length
+    stiffness: float = 2.0  # [N/m] change of tension with length
+    reference_length: float = 3.9  # [m] about the anchor's distance to the hover point
+    sway_amplitude: float = 0.3  # [N] tension oscillation of the swaying cable
+    sway_frequency: float = 0.7  # [Hz]
+
+
 def _check_positive(obj, names: list[str], prefix: str) -> None:
     for name in names:
         value = getattr(obj, name)
@@ -116,6 +135,16 @@ def validate_wall(w: WallParams, prefix: str = "wall") -> None:
         raise ConfigError(f"{prefix}.friction must be >= 0, got {w.friction}")
     if not math.isfinite(w.position_y):
         raise ConfigError(f"{prefix}.position_y must be finite, got {w.position_y}")
+
+
+def validate_tether(t: TetherParams, prefix: str = "tether") -> None:
+    """Raises ConfigError naming the first field of ``t`` out of range."""
+    if len(t.anchor) != 3 or not all(math.isfinite(a) for a in t.anchor):
+        raise ConfigError(f"{prefix}.anchor must be 3 finite numbers [m], got {t.anchor!r}")
+    for name in ["tension", "stiffness", "reference_length", "sway_amplitude", "sway_frequency"]:
+        value = getattr(t, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ConfigError(f"{prefix}.{name} must be a finite number >= 0, got {value!r}")
 
 
 def validate_wind(w: WindParams, prefix: str = "wind") -> None:

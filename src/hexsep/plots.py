@@ -73,18 +73,25 @@ def _plot_axes(series: dict, curves: list, title: str, path: Path, *, marks: boo
     return _save(fig, path)
 
 
+def true_disturbance(series: dict) -> np.ndarray:
+    """F_inte + F_aero + F_tether in B [N]: every external force but gravity and rotors."""
+    return series["F_inte"] + series["F_aero"] + series["F_tether"]
+
+
 def plot_disturbances(series: dict, path: Path) -> Path:
     """True disturbance force and its components, interaction and wind, in B (Fig. 4.9)."""
-    curves = [(series["F_inte"] + series["F_aero"], "k", "F_dist = F_inte + F_aero"),
+    curves = [(true_disturbance(series), "k", "F_dist = F_inte + F_aero (+ F_tether)"),
               (series["F_inte"], "C0", "F_inte (contact)"),
               (series["F_aero"], "C1", "F_aero (wind)")]
+    if np.any(series["F_tether"]):
+        curves.append((series["F_tether"], "C2", "F_tether"))
     return _plot_axes(series, curves, "Disturbance force and its components, body frame", path,
                       marks=False)
 
 
 def plot_observer(series: dict, path: Path) -> Path:
     """Wrench observer output against the true disturbance force, in B (Fig. 4.10)."""
-    curves = [(series["F_inte"] + series["F_aero"], "k", "true F_dist"),
+    curves = [(true_disturbance(series), "k", "true F_dist"),
               (series["F_obse"], "C1", "observed F_obse")]
     return _plot_axes(series, curves, "Wrench observer vs true disturbance, body frame", path,
                       marks=True)

@@ -22,6 +22,7 @@ SERIES_COLUMNS = {
     "tau_obse": ("N m", "xyz"),
     "F_inte": ("N", "xyz"),
     "F_aero": ("N", "xyz"),
+    "F_tether": ("N", "xyz"),
     "F_inte_hat": ("N", "xyz"),
     "F_aero_hat": ("N", "xyz"),
     "rotor_speeds": ("rad/s", "123456"),

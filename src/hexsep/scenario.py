@@ -18,9 +18,11 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from hexsep.params import (
     ConfigError,
     HexarotorParams,
+    TetherParams,
     WallParams,
     WindParams,
     validate_hexarotor,
+    validate_tether,
     validate_wall,
     validate_wind,
 )
@@ -94,6 +96,7 @@ class Scenario:
     hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
     wall: WallParams = field(default_factory=WallParams)
     wind: WindParams = field(default_factory=WindParams)
+    tether: TetherParams = field(default_factory=TetherParams)
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
     observer: ObserverParams = field(default_factory=ObserverParams)
@@ -169,6 +172,7 @@ def ValidateScenario(s: Scenario) -> None:
     validate_hexarotor(s.hexarotor)
     validate_wall(s.wall)
     validate_wind(s.wind)
+    validate_tether(s.tether)
     if not (math.isfinite(s.duration) and s.duration >= 0):
         raise ConfigError(f"duration must be > 0 [s] (0 = whole trajectory), got {s.duration}")
     if not (math.isfinite(s.plant.time_step) and s.plant.time_step > 0):

@@ -76,6 +76,7 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "tau_obse": data["wrench_obse"][:, :3].copy(),
         "F_inte": data["wrench_inte"][:, 3:].copy(),
         "F_aero": np.einsum("nji,nj->ni", R_WB, data["F_aero_W"]),
+        "F_tether": np.einsum("nji,nj->ni", R_WB, data["F_tether_W"]),
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
         "rotor_speeds": data["rotor_speeds"].copy(),
