@@ -66,16 +66,72 @@ def _simulate(args) -> int:
     return 0
 
 
+def _add_sweep(sub) -> None:
+    p = sub.add_parser("sweep", help="run many scenarios in parallel; write figures and REPORT.md")
+    p.add_argument("--scenarios", nargs="+", metavar="NAME",
+                   help="scenario names (default: every scenario in scenarios/)")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--out", type=Path, default=Path("results") / "sweep",
+                   help="output folder (default results/sweep)")
+    p.add_argument("--force", action="store_true", help="rerun scenarios already done")
+    p.add_argument("--duration", type=float, help="simulated seconds of every run")
+    p.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="local process pool (default) or a Dask cluster")
+    p.add_argument("--scheduler", metavar="HOST:PORT",
+                   help="Dask scheduler address (default: a loopback LocalCluster)")
+    p.add_argument("--no-plots", action="store_true", help="no per-run PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _sweep(args) -> int:
+    from tqdm import tqdm
+
+    from hexsep.scenario import ScenarioNames
+    from hexsep.sweep import describe, run_sweep
+
+    names = args.scenarios or ScenarioNames()
+    known = set(ScenarioNames())
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ConfigError(f"unknown scenario(s) {', '.join(unknown)}; "
+                          f"known: {', '.join(sorted(known))}")
+    if args.scheduler and args.executor != "dask":
+        raise ConfigError("--scheduler needs --executor dask")
+    with tqdm(total=len(names), unit="run", disable=args.quiet) as bar:
+        def finished(record):
+            bar.write(describe(record))
+            bar.update()
+
+        records = run_sweep(names, args.out, jobs=args.jobs, force=args.force,
+                            duration=args.duration, executor=args.executor,
+                            scheduler=args.scheduler, plots=not args.no_plots,
+                            on_record=finished)
+    bad = [r for r in records if r["status"] in ("failed", "diverged")]
+    print(f"wrote {args.out / 'REPORT.md'}; {len(records) - len(bad)} of {len(records)} "
+          f"scenarios finished")
+    return 1 if bad else 0
+
+
+def _bench(args) -> int:
+    from hexsep.bench import main as bench_main
+
+    return bench_main(args.bench_args)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hexsep", description=__doc__)
     sub = parser.add_subparsers(dest="command")
     _add_simulate(sub)
+    _add_sweep(sub)
+    bench = sub.add_parser("bench", help="speed benchmark (scripts/bench.py); see --help",
+                           add_help=False)
+    bench.add_argument("bench_args", nargs=argparse.REMAINDER)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
     try:
-        return {"simulate": _simulate}[args.command](args)
+        return {"simulate": _simulate, "sweep": _sweep, "bench": _bench}[args.command](args)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

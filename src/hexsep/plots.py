@@ -34,7 +34,7 @@ def _mark_separation(ax, series: dict) -> None:
             ax.text(series["t"][hits[0]], ax.get_ylim()[1], f" {label}", va="top", fontsize=7)
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp.png")
@@ -55,7 +55,7 @@ def plot_position(series: dict, path: Path) -> Path:
     axes[0].legend(loc="upper left", fontsize=8)
     axes[0].set_title("Position per axis; shaded: " + ", ".join(PHASE_NAMES[:6]))
     axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _plot_axes(series: dict, curves: list, title: str, path: Path, *, marks: bool) -> Path:
@@ -70,7 +70,7 @@ def _plot_axes(series: dict, curves: list, title: str, path: Path, *, marks: boo
     axes[0].legend(loc="lower left", fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def true_disturbance(series: dict) -> np.ndarray:
@@ -110,7 +110,7 @@ def plot_components(series: dict, diagnostics: dict, path: Path) -> Path:
         _mark_separation(ax, series)
     axes[0].set_title("Independent components of the observed force")
     axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_spectra(prio: np.ndarray, cali: np.ndarray, diagnostics: dict, period: float,
@@ -128,7 +128,7 @@ def plot_spectra(prio: np.ndarray, cali: np.ndarray, diagnostics: dict, period: 
         ax.set_title(f"S_{i}: similarity {diagnostics['similarity'][i]:.3g}{chosen}", fontsize=9)
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel(f"frequency [Hz] (window {n} samples)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_estimate(series: dict, path: Path, *, error: bool = False) -> Path:
@@ -154,7 +154,7 @@ def plot_estimate(series: dict, path: Path, *, error: bool = False) -> Path:
     title = "Interaction force error" if error else "Estimated vs true interaction force"
     axes[0].set_title(title + ", body frame")
     axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def PlotRun(result, out_dir: Path) -> list[Path]:

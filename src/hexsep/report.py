@@ -1,0 +1,277 @@
+"""REPORT.md of a sweep: one row per scenario, then each finding of SPEC §6 checked.
+
+Every number comes from the run folders (``summary.json``, ``timeseries.csv``,
+``scenario.yaml``), so the report can be rebuilt from files without rerunning anything:
+``WriteReport(out_dir, records)``. The criteria for "reproduced" are stated next to each
+finding in the report; they were fixed before looking at the results and are not tuned.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from hexsep.results import read_series, write_text
+
+WIND_IC_MARGIN = 2.0
+"""The chosen IC "is" the wind IC when its |corr| with the true wind is at least this many
+times every other IC's."""
+
+CONSTANT_SPREAD = 0.25
+"""Total raw RMSE is "roughly constant" over wind angle when (max - min) / mean is below this."""
+
+TREND = 0.8
+"""Per-axis share "follows the wind direction" when the rank correlation of RMSE_x with the
+angle is <= -TREND and that of RMSE_y is >= TREND."""
+
+
+def wind_ic_correlations(series: dict, W, mu) -> list[float] | None:
+    """|corr| of each IC S = W (F_obse - mu) with the true wind over calibration (phase 1).
+
+    The wind is projected on its mean direction in B. None if there is no wind.
+    """
+    calibration = np.asarray(series["phase"]) == 1
+    F_aero = np.asarray(series["F_aero"])[calibration]
+    direction = F_aero.mean(axis=0)
+    if not calibration.any() or np.linalg.norm(direction) == 0:
+        return None
+    wind = F_aero @ (direction / np.linalg.norm(direction))
+    S = (np.asarray(series["F_obse"])[calibration] - np.asarray(mu)) @ np.asarray(W).T
+    return [float(abs(np.corrcoef(S[:, i], wind)[0, 1])) for i in range(S.shape[1])]
+
+
+def picks_the_wind_ic(correlations: list[float] | None, chosen_ic: int) -> bool | None:
+    """True if the chosen IC follows the wind WIND_IC_MARGIN times better than any other."""
+    if correlations is None:
+        return None
+    others = [c for i, c in enumerate(correlations) if i != chosen_ic]
+    return correlations[chosen_ic] >= WIND_IC_MARGIN * max(others)
+
+
+def collect_row(run_dir: Path, record: dict | None = None) -> dict:
+    """Everything the report and the figures need about one run folder."""
+    from hexsep.scenario import LoadScenario
+
+    run_dir = Path(run_dir)
+    row = {"name": run_dir.name, "status": (record or {}).get("status", "done"),
+           "error": (record or {}).get("error", ""), "raw": None, "separated": None,
+           "methods": {}, "similarity": None, "chosen_ic": None, "converged": None,
+           "wind_ic_corr": None, "picks_wind": None, "wind_angle": None,
+           "model_error": False, "tether": False, "diverged": None}
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+        scenario = LoadScenario(filename=run_dir / "scenario.yaml")
+    except (OSError, ValueError) as e:
+        if not row["error"]:
+            row.update(status="failed", error=f"no readable results: {e}")
+        return row
+    row["wind_angle"] = scenario.wind.angle_deg if scenario.wind.enabled else None
+    row["model_error"] = scenario.controller_tilt_deg != scenario.hexarotor.tilt_deg
+    row["tether"] = scenario.tether.enabled
+    row["diverged"] = summary.get("diverged")
+    if row["diverged"] and row["status"] == "skipped":
+        d = row["diverged"]
+        row["error"] = f"diverged at t = {d['time']:.3f} s: {d['reason']}"
+    metrics = summary.get("metrics", {})
+    if metrics.get("rmse_raw", {}).get("samples", 0) > 0:
+        row["raw"] = metrics["rmse_raw"]
+        row["separated"] = metrics["rmse_separated"]
+        row["methods"] = {k: v for k, v in summary.get("methods", {}).items() if "total" in v}
+    diagnostics = summary.get("separation", {}).get("diagnostics")
+    if diagnostics:
+        row["similarity"] = diagnostics["similarity"]
+        row["chosen_ic"] = diagnostics["chosen_ic"]
+        row["converged"] = diagnostics["converged"]
+        series = read_series(run_dir / "timeseries.csv")
+        row["wind_ic_corr"] = wind_ic_correlations(series, diagnostics["W"], diagnostics["mu"])
+        row["picks_wind"] = picks_the_wind_ic(row["wind_ic_corr"], row["chosen_ic"])
+    return row
+
+
+def collect_rows(out_dir: Path, records: list[dict]) -> list[dict]:
+    """One row per record, in the records' order."""
+    return [collect_row(Path(out_dir) / r["name"], r) for r in records]
+
+
+# Findings of SPEC §6 ---------------------------------------------------------------------
+
+
+def _ranks(values) -> np.ndarray:
+    return np.argsort(np.argsort(values)).astype(float)
+
+
+def rank_correlation(a, b) -> float:
+    """Spearman's rank correlation (no ties expected)."""
+    return float(np.corrcoef(_ranks(a), _ranks(b))[0, 1])
+
+
+def _verdict(ok: bool | None) -> str:
+    return {True: "**reproduced**", False: "**not reproduced**", None: "**not tested**"}[ok]
+
+
+def findings(rows: list[dict]) -> list[tuple[str, bool | None, str]]:
+    """(finding, reproduced?, the numbers behind it) for each finding of SPEC §6."""
+    by_name = {r["name"]: r for r in rows if r["raw"]}
+    wind = sorted((r for r in by_name.values() if r["wind_angle"] is not None
+                   and not r["model_error"] and not r["tether"]), key=lambda r: r["wind_angle"])
+    out = []
+
+    def total(name, key="raw"):
+        return by_name[name][key]["total"]
+
+    base = by_name.get("no_disturbance")
+    if base and wind:
+        grows = all(r["raw"]["total"] > base["raw"]["total"] for r in wind)
+        out.append(("Raw observer error grows with disturbance (Fig. 4.4): every wind scenario's "
+                    "total raw RMSE above no_disturbance's", grows,
+                    f"no_disturbance {base['raw']['total']:.3f} N; wind scenarios "
+                    f"{min(r['raw']['total'] for r in wind):.3f} to "
+                    f"{max(r['raw']['total'] for r in wind):.3f} N"))
+    if len(wind) >= 3:
+        totals = np.array([r["raw"]["total"] for r in wind])
+        spread = float((totals.max() - totals.min()) / totals.mean())
+        out.append((f"Total raw RMSE roughly constant over wind angle (Fig. 4.4): (max - min) / "
+                    f"mean < {CONSTANT_SPREAD}", spread < CONSTANT_SPREAD,
+                    f"{totals.min():.3f} to {totals.max():.3f} N, spread {spread:.2f}"))
+        angles = [r["wind_angle"] for r in wind]
+        rho_x = rank_correlation(angles, [r["raw"]["x"] for r in wind])
+        rho_y = rank_correlation(angles, [r["raw"]["y"] for r in wind])
+        out.append((f"Per-axis share follows the wind direction (Fig. 4.4): rank correlation with "
+                    f"the angle of RMSE_x <= -{TREND} and of RMSE_y >= {TREND}",
+                    rho_x <= -TREND and rho_y >= TREND,
+                    f"rho_x {rho_x:+.2f}, rho_y {rho_y:+.2f}; RMSE_x "
+                    f"{wind[0]['raw']['x']:.3f} N at {angles[0]:g} deg to "
+                    f"{wind[-1]['raw']['x']:.3f} N at {angles[-1]:g} deg, RMSE_y "
+                    f"{wind[0]['raw']['y']:.3f} to "
+                    f"{wind[-1]['raw']['y']:.3f} N"))
+    pairs = [(m, b) for m, b in (("model_error", "no_disturbance"),
+                                 ("model_error_wind_90", "wind_90"))
+             if m in by_name and b in by_name]
+    if pairs:
+        ok = all(total(m) > total(b) for m, b in pairs)
+        out.append(("Modeling error raises the raw observer error (Fig. 4.5)", ok,
+                    "; ".join(f"{m} {total(m):.3f} N vs {b} {total(b):.3f} N" for m, b in pairs)))
+    away = [r for r in wind if r["wind_angle"] < 90]
+    if away:
+        lower = [r for r in away if r["separated"]["total"] < r["raw"]["total"]]
+        out.append(("Separation lowers the error for wind angles away from the contact normal "
+                    "(Fig. 4.18): separated < raw at every angle below 90 deg",
+                    len(lower) == len(away),
+                    f"lower at {len(lower)} of {len(away)} angles; " + ", ".join(
+                        f"{r['wind_angle']:g} deg {r['separated']['total']:.3f} vs "
+                        f"{r['raw']['total']:.3f} N" for r in away)))
+    worse = [n for n in ("no_disturbance", "wind_90") if n in by_name]
+    if worse:
+        ok = all(total(n, "separated") > total(n) for n in worse)
+        out.append(("Separation is worse than the raw observer with no disturbance and at 90 deg "
+                    "(Fig. 4.18)", ok, "; ".join(
+                        f"{n} separated {total(n, 'separated'):.3f} vs raw {total(n):.3f} N"
+                        for n in worse)))
+    with_error = [r["name"] for r in by_name.values() if r["model_error"] and not r["tether"]]
+    if with_error:
+        ok = all(total(n, "separated") > total(n) for n in with_error)
+        out.append(("Separation is worse than the raw observer with modeling error (Fig. 4.21)",
+                    ok, "; ".join(f"{n} separated {total(n, 'separated'):.3f} vs raw "
+                                  f"{total(n):.3f} N" for n in sorted(with_error))))
+    w45 = by_name.get("wind_45")
+    if w45 and w45["similarity"] is not None:
+        corr = w45["wind_ic_corr"] or []
+        out.append((f"At 45 deg the wind IC has the smallest similarity coefficient (Table 4.1): "
+                    f"the chosen IC follows the true wind {WIND_IC_MARGIN:g}x better than the "
+                    f"others (|corr| over calibration)", w45["picks_wind"],
+                    f"similarity {_floats(w45['similarity'])}, chosen IC {w45['chosen_ic']}; "
+                    f"|corr| with the wind {_floats(corr)}"))
+    return out
+
+
+def _floats(values, digits: int = 3) -> str:
+    return "[" + ", ".join(f"{v:.{digits}f}" for v in values) + "]"
+
+
+def _cell(row: dict, key: str, axis: str) -> str:
+    value = (row.get(key) or {}).get(axis)
+    return "" if value is None else f"{value:.3f}"
+
+
+def method_lines(rows: list[dict]) -> list[str]:
+    """How each other method compares with the thesis's on the same runs."""
+    fitted = [r for r in rows if r["methods"].get("thesis")]
+    names = sorted({m for r in fitted for m in r["methods"]} - {"thesis"})
+    lines = []
+    for m in names:
+        both = [r for r in fitted if m in r["methods"]]
+        better = [r for r in both if r["methods"][m]["total"] < r["methods"]["thesis"]["total"]]
+        beats_raw = [r for r in both if r["methods"][m]["total"] < r["raw"]["total"]]
+        ratio = np.median([r["methods"][m]["total"] / r["methods"]["thesis"]["total"]
+                           for r in both]) if both else float("nan")
+        lines.append(f"- `{m}`: lower error than `thesis` in {len(better)} of {len(both)} "
+                     f"scenarios (median ratio to `thesis` {ratio:.2f}); lower than the raw "
+                     f"observer in {len(beats_raw)} of {len(both)}.")
+    return lines
+
+
+def render_report(rows: list[dict], figures: list[Path]) -> str:
+    """The text of REPORT.md."""
+    lines = ["# hexsep sweep report", "",
+             "Written by `hexsep sweep` from the run folders beside this file. RMSE over "
+             "state-3 (interaction) in N, body frame; total = sqrt(sum of per-axis MSE). "
+             "\"separated\" is the in-loop method of each scenario (`thesis` unless the "
+             "scenario says otherwise).", "",
+             "## Runs", "",
+             "| scenario | status | raw x | raw y | raw z | raw total | separated total | "
+             "chosen IC | similarity (IC 0, 1, 2) | converged |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        sim = "" if r["similarity"] is None else _floats(r["similarity"])
+        chosen = "" if r["chosen_ic"] is None else str(r["chosen_ic"])
+        conv = "" if r["converged"] is None else ("yes" if r["converged"] else "no")
+        status = r["status"] + (f" ({r['error']})" if r["error"] else "")
+        lines.append(f"| {r['name']} | {status} | {_cell(r, 'raw', 'x')} | {_cell(r, 'raw', 'y')}"
+                     f" | {_cell(r, 'raw', 'z')} | {_cell(r, 'raw', 'total')} | "
+                     f"{_cell(r, 'separated', 'total')} | {chosen} | {sim} | {conv} |")
+    methods = sorted({m for r in rows for m in r["methods"]}, key=lambda m: (m != "thesis", m))
+    if methods:
+        lines += ["", "## Methods on the same runs", "",
+                  "Total RMSE [N] of every separation method, refitted offline on each run's "
+                  "own hover and calibration samples (`hexsep.offline`); `hover_baseline` is "
+                  "the no-ICA reference F_obse - mean(F_prio).", "",
+                  "| scenario | raw | " + " | ".join(methods) + " |",
+                  "|---|---|" + "---|" * len(methods)]
+        for r in rows:
+            if not r["raw"]:
+                continue
+            cells = [_cell(r["methods"], m, "total") if m in r["methods"] else ""
+                     for m in methods]
+            lines.append(f"| {r['name']} | {r['raw']['total']:.3f} | " + " | ".join(cells) + " |")
+        lines += [""] + method_lines(rows)
+    lines += ["", "## Findings of the thesis (SPEC §6)", ""]
+    found = findings(rows)
+    if not found:
+        lines.append("The sweep lacks the scenarios the findings need.")
+    for text, ok, numbers in found:
+        lines.append(f"- {_verdict(ok)}: {text}. {numbers}.")
+    failed = [r for r in rows if r["status"] in ("failed", "diverged") or r["diverged"]]
+    if failed:
+        lines += ["", "## Failed or diverged", ""]
+        lines += [f"- {r['name']}: {r['error'] or r['status']}" for r in failed]
+    if figures:
+        lines += ["", "## Figures", ""]
+        lines += [f"![{p.stem}](figures/{p.name})" for p in figures]
+    return "\n".join(lines) + "\n"
+
+
+def WriteReport(out_dir: str | Path, records: list[dict]) -> Path:
+    """Writes ``out_dir/figures/*.png`` and ``out_dir/REPORT.md``; returns the report path."""
+    from hexsep.sweep_figures import WriteFigures
+
+    out_dir = Path(out_dir)
+    rows = collect_rows(out_dir, records)
+    figures = WriteFigures(rows, out_dir / "figures")
+    path = out_dir / "REPORT.md"
+    write_text(path, render_report(rows, figures))
+    write_text(out_dir / "sweep.json", json.dumps(
+        [{k: v for k, v in r.items() if k != "summary"} for r in records], indent=1,
+        default=str) + "\n")
+    return path
