@@ -9,6 +9,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
 
 
+def MakeValueProducer(*, allocate: Callable, calc: Callable, system=None, name: str = "cache"):
+    """Drake's ``ValueProducer``; ``system`` and ``name`` label it (``hexsep.bench`` times it)."""
+    return ValueProducer(allocate=allocate, calc=calc)
+
+
 def DeclareArrayCache(system, name: str, size: int, calc: Callable, prerequisites: set):
     """Declares a cache entry holding an array computed by ``calc(context) -> np.ndarray``.
 
@@ -19,5 +24,7 @@ def DeclareArrayCache(system, name: str, size: int, calc: Callable, prerequisite
     def _calc(context, abstract_value):
         abstract_value.set_value(calc(context))
 
-    producer = ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(size)), calc=_calc)
+    producer = MakeValueProducer(
+        allocate=lambda: AbstractValue.Make(np.zeros(size)), calc=_calc, system=system,
+        name=f"cache:{name}")
     return system.DeclareCacheEntry(name, producer, prerequisites)

@@ -85,6 +85,33 @@ def RegisterTipCollision(plant, body, params: HexarotorParams, wall: WallParams)
     plant.RegisterVisualGeometry(body, X_BPad, pad, "tip_visual", _GREEN)
 
 
+def AddHexarotorBody(plant, params: HexarotorParams, wall: WallParams):
+    """Adds the free body "hexarotor" (inertia, visuals, tip pad) and the wall; returns the body.
+
+    The plant is left unfinalised.
+    """
+    inertia = SpatialInertia(
+        params.mass, np.zeros(3), UnitInertia(*(np.asarray(params.inertia) / params.mass))
+    )
+    body = plant.AddRigidBody("hexarotor", inertia)
+    X_BP = rotor_poses(params.arm_length, np.deg2rad(params.tilt_deg))
+    _add_visuals(plant, body, params, X_BP)
+    RegisterTipCollision(plant, body, params, wall)
+    AddWall(plant, wall)
+    return body
+
+
+def MakePropeller(body, params: HexarotorParams) -> Propeller:
+    """Drake's ``Propeller``, one ``PropellerInfo`` per rotor (tilt in X_BP, spin alternating)."""
+    X_BP = rotor_poses(params.arm_length, np.deg2rad(params.tilt_deg))
+    spin = [1.0, -1.0] * (NUM_ROTORS // 2)
+    infos = [
+        PropellerInfo(body.index(), X, params.thrust_ratio, s * params.moment_ratio)
+        for X, s in zip(X_BP, spin, strict=True)
+    ]
+    return Propeller(infos)
+
+
 class HexarotorPlant(Diagram):
     """Hexarotor, rotors, propellers and the wall, in one Diagram.
 
@@ -116,14 +143,7 @@ class HexarotorPlant(Diagram):
         plant, scene_graph = AddMultibodyPlant(plant_config, builder)
         plant.set_name("plant")
         scene_graph.set_name("scene_graph")
-        inertia = SpatialInertia(
-            params.mass, np.zeros(3), UnitInertia(*(np.asarray(params.inertia) / params.mass))
-        )
-        body = plant.AddRigidBody("hexarotor", inertia)
-        X_BP = rotor_poses(params.arm_length, np.deg2rad(params.tilt_deg))
-        _add_visuals(plant, body, params, X_BP)
-        RegisterTipCollision(plant, body, params, wall)
-        AddWall(plant, wall)
+        body = AddHexarotorBody(plant, params, wall)
         plant.Finalize()
 
         w_hover = hover_rotor_speeds(params, -plant.gravity_field().gravity_vector()[2])
@@ -137,12 +157,7 @@ class HexarotorPlant(Diagram):
                 w_initial=w_hover,
             ),
         )
-        spin = [1.0, -1.0] * (NUM_ROTORS // 2)
-        infos = [
-            PropellerInfo(body.index(), X, params.thrust_ratio, s * params.moment_ratio)
-            for X, s in zip(X_BP, spin, strict=False)
-        ]
-        propeller = builder.AddNamedSystem("propeller", Propeller(infos))
+        propeller = builder.AddNamedSystem("propeller", MakePropeller(body, params))
         mux = builder.AddNamedSystem("force_mux", ExternallyAppliedSpatialForceMultiplexer(2))
         builder.Connect(
             rotors.GetOutputPort("propeller_command"), propeller.get_command_input_port()

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import GRAVITY_W, rotation_vector, unpack_state
+from hexsep.kinematics import GRAVITY_W
 
 
 def impedance_wrench(
@@ -29,17 +31,58 @@ def impedance_wrench(
         tau = K_R log(R_BD) - D_R w_B + w_B x (I w_B).
     Gravity compensation at the CoM: F_g = -m g. In B:
         W_ctrl = (tau + p_BE x F_E_B, F_E_B + F_g_B).
+
+    Evaluated on Python floats (it runs at the controller rate; numpy's per-call overhead
+    on 3-vectors would dominate), the quaternion normalised as in ``unpack_state``.
     """
-    R_WB, p_WB, w_W, v_W = unpack_state(x)
-    R_BW = R_WB.T
-    p_BE_W = R_WB @ p_BE
-    p_WE = p_WB + p_BE_W
-    v_WE = v_W + np.cross(w_W, p_BE_W)
-    F_E_B = R_BW @ (K_p * (p_WD - p_WE) + D_p * (v_WD - v_WE))
-    w_B = R_BW @ w_W
-    tau = K_R * rotation_vector(R_BW) - D_R * w_B + np.cross(w_B, inertia @ w_B)
-    F_g_B = R_BW @ (-mass * GRAVITY_W)
-    return np.concatenate([tau + np.cross(p_BE, F_E_B), F_E_B + F_g_B])
+    qw, qx, qy, qz, px, py, pz, wx, wy, wz, vx, vy, vz = x.tolist()
+    n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw, qx, qy, qz = qw * n, qx * n, qy * n, qz * n
+    # R_WB, row by row.
+    r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)
+    r10, r11, r12 = 2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)
+    r20, r21, r22 = 2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)
+    ex, ey, ez = p_BE.tolist()
+    # p_BE_W = R_WB p_BE; p_WE = p_WB + p_BE_W; v_WE = v_WB + w_W x p_BE_W.
+    bx = r00 * ex + r01 * ey + r02 * ez
+    by = r10 * ex + r11 * ey + r12 * ez
+    bz = r20 * ex + r21 * ey + r22 * ez
+    kx, ky, kz = K_p.tolist()
+    dx, dy, dz = D_p.tolist()
+    pdx, pdy, pdz = p_WD.tolist()
+    vdx, vdy, vdz = v_WD.tolist()
+    fx = kx * (pdx - px - bx) + dx * (vdx - vx - (wy * bz - wz * by))
+    fy = ky * (pdy - py - by) + dy * (vdy - vy - (wz * bx - wx * bz))
+    fz = kz * (pdz - pz - bz) + dz * (vdz - vz - (wx * by - wy * bx))
+    # F_E_B = R_BW F_E_W, w_B = R_BW w_W (R_BW = R_WB^T).
+    Fx = r00 * fx + r10 * fy + r20 * fz
+    Fy = r01 * fx + r11 * fy + r21 * fz
+    Fz = r02 * fx + r12 * fy + r22 * fz
+    ox = r00 * wx + r10 * wy + r20 * wz
+    oy = r01 * wx + r11 * wy + r21 * wz
+    oz = r02 * wx + r12 * wy + r22 * wz
+    # log(R_BW): axis * angle, R_BW[i, j] = R_WB[j, i].
+    cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
+    angle = math.acos(cos_angle)
+    scale = 0.5 if angle < 1e-8 else 0.5 * angle / math.sin(angle)
+    lx, ly, lz = scale * (r12 - r21), scale * (r20 - r02), scale * (r01 - r10)
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia.tolist()
+    hx = i00 * ox + i01 * oy + i02 * oz
+    hy = i10 * ox + i11 * oy + i12 * oz
+    hz = i20 * ox + i21 * oy + i22 * oz
+    KRx, KRy, KRz = K_R.tolist()
+    DRx, DRy, DRz = D_R.tolist()
+    tx = KRx * lx - DRx * ox + (oy * hz - oz * hy) + (ey * Fz - ez * Fy)
+    ty = KRy * ly - DRy * oy + (oz * hx - ox * hz) + (ez * Fx - ex * Fz)
+    tz = KRz * lz - DRz * oz + (ox * hy - oy * hx) + (ex * Fy - ey * Fx)
+    # F_g_B = R_BW (-m g_W).
+    gx, gy, gz = (-mass * GRAVITY_W).tolist()
+    return np.array([
+        tx, ty, tz,
+        Fx + r00 * gx + r10 * gy + r20 * gz,
+        Fy + r01 * gx + r11 * gy + r21 * gz,
+        Fz + r02 * gx + r12 * gy + r22 * gz,
+    ])
 
 
 def rotor_speeds_from_wrench(
@@ -47,7 +90,7 @@ def rotor_speeds_from_wrench(
 ) -> np.ndarray:
     """Rotor speeds [rad/s]: |w| w = M^-1 W (eq. 4.7), w = sign(.) sqrt(|.|), saturated."""
     u = M_inv @ W
-    return np.clip(np.sign(u) * np.sqrt(np.abs(u)), w_min, w_max)
+    return np.minimum(np.maximum(np.sign(u) * np.sqrt(np.abs(u)), w_min), w_max)
 
 
 class ImpedanceController(LeafSystem):
@@ -117,6 +160,6 @@ class ImpedanceController(LeafSystem):
         )
         if self._feedforward.HasValue(context):
             W = W - self._feedforward.Eval(context)
-        w_cmd = rotor_speeds_from_wrench(W, self._M_inv, self._w_min, self._w_max)
-        discrete_state.get_mutable_vector(0).set_value(w_cmd)
-        discrete_state.get_mutable_vector(1).set_value(W)
+        discrete_state.set_value(0, rotor_speeds_from_wrench(W, self._M_inv, self._w_min,
+                                                             self._w_max))
+        discrete_state.set_value(1, W)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from hexsep.allocation import NUM_ROTORS
 
@@ -22,7 +22,7 @@ def rotor_step(
     step: w+ = w_cmd + (w - w_cmd) * decay, decay = :func:`rotor_decay`. The
     command is clamped to [w_min, w_max] first, so the speed never leaves them.
     """
-    target = np.clip(w_cmd, w_min, w_max)
+    target = np.minimum(np.maximum(w_cmd, w_min), w_max)
     return target + (w - target) * decay
 
 
@@ -34,7 +34,9 @@ def signed_square(w: np.ndarray) -> np.ndarray:
 class Rotors(LeafSystem):
     """Six motors: commanded speeds in, actual speeds and propeller commands out.
 
-    State: the six rotor speeds w [rad/s] (discrete, updated every ``period``).
+    State: the six rotor speeds w [rad/s] and the propeller command u = |w| w (discrete,
+    two groups, both updated every ``period``), so that both outputs are state output ports
+    read without a Python call.
 
     .. pydrake_system::
         name: Rotors
@@ -55,21 +57,15 @@ class Rotors(LeafSystem):
         self._w_min = w_min
         self._w_max = w_max
         self._command = self.DeclareVectorInputPort("rotor_speed_command", NUM_ROTORS)
-        state = self.DeclareDiscreteState(np.asarray(w_initial, dtype=float))
+        w_initial = np.asarray(w_initial, dtype=float)
+        speeds = self.DeclareDiscreteState(w_initial)
+        command = self.DeclareDiscreteState(signed_square(w_initial))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("rotor_speeds", state)
-        self.DeclareVectorOutputPort(
-            "propeller_command", BasicVector(NUM_ROTORS), self._calc_u,
-            prerequisites_of_calc={self.xd_ticket()},
-        )
+        self.DeclareStateOutputPort("rotor_speeds", speeds)
+        self.DeclareStateOutputPort("propeller_command", command)
 
     def _update(self, context, discrete_state):
-        w = context.get_discrete_state_vector().get_value()
-        discrete_state.get_mutable_vector().set_value(
-            rotor_step(w, self._command.Eval(context), decay=self._decay,
-                       w_min=self._w_min, w_max=self._w_max)
-        )
-
-    def _calc_u(self, context, output):
-        w = context.get_discrete_state_vector().get_value()
-        output.set_value(np.abs(w) * w)
+        w = rotor_step(context.get_discrete_state(0).value(), self._command.Eval(context),
+                       decay=self._decay, w_min=self._w_min, w_max=self._w_max)
+        discrete_state.set_value(0, w)
+        discrete_state.set_value(1, signed_square(w))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -39,8 +41,7 @@ def desired_state(
     """
     if starts is None:
         starts = phase_start_times(traj)
-    phase = int(np.searchsorted(starts, t, side="right")) - 1
-    phase = min(max(phase, 0), 6)
+    phase = min(max(bisect.bisect_right(starts, t) - 1, 0), 6)
     tau = t - starts[min(phase, 5)]
     p_hover = np.array([0.0, wall_y - traj.hover_gap, traj.hover_height])
     y_push = wall_y + traj.push_depth
@@ -87,6 +88,7 @@ class TrajectorySource(LeafSystem):
         self._p_WE0 = np.asarray(p_WE0, dtype=float).copy()
         self._wall_y = wall_y
         self._starts = phase_start_times(traj)
+        self._starts_list = self._starts.tolist()  # bisect on a list: no numpy call per step
         self._desired = DeclareArrayCache(
             self, "desired", 7, self._calc_desired, {self.time_ticket()}
         )
@@ -100,9 +102,11 @@ class TrajectorySource(LeafSystem):
     def _calc_desired(self, context) -> np.ndarray:
         p, v, phase = desired_state(
             context.get_time(), self._traj, p_WE0=self._p_WE0, wall_y=self._wall_y,
-            starts=self._starts,
+            starts=self._starts_list,
         )
-        return np.concatenate([p, v, [phase]])
+        desired = np.empty(7)
+        desired[0:3], desired[3:6], desired[6] = p, v, phase
+        return desired
 
     def end_time(self) -> float:
         """Time [s] at which the last phase (square) ends."""

@@ -27,8 +27,13 @@ def wind_noise(seed: int, k: int) -> float:
     return float(np.random.Generator(bit_generator).standard_normal())
 
 
-def wind_force(t: float, noise: float, wind: WindParams) -> np.ndarray:
-    """F_aero_W [N] = R_z(theta) [A + B sin(2 pi f t) + C n, 0, 0]^T (eq. 4.4), zero if disabled."""
+def wind_force(
+    t: float, noise: float, wind: WindParams, direction: np.ndarray | None = None
+) -> np.ndarray:
+    """F_aero_W [N] = R_z(theta) [A + B sin(2 pi f t) + C n, 0, 0]^T (eq. 4.4), zero if disabled.
+
+    ``direction`` may pass :func:`wind_direction` of ``wind.angle_deg`` precomputed.
+    """
     if not wind.enabled:
         return np.zeros(3)
     magnitude = (
@@ -36,7 +41,7 @@ def wind_force(t: float, noise: float, wind: WindParams) -> np.ndarray:
         + wind.sine_amplitude * np.sin(2 * np.pi * wind.sine_frequency * t)
         + wind.noise_amplitude * noise
     )
-    return magnitude * wind_direction(wind.angle_deg)
+    return magnitude * (wind_direction(wind.angle_deg) if direction is None else direction)
 
 
 class WindSource(LeafSystem):
@@ -54,6 +59,7 @@ class WindSource(LeafSystem):
     def __init__(self, wind: WindParams, *, body_index, seed: int):
         super().__init__()
         self._wind = wind
+        self._direction = wind_direction(wind.angle_deg)
         self._body_index = body_index
         self._seed = seed
         self._noise = self.DeclareDiscreteState(np.array([wind_noise(seed, 0)]))
@@ -62,8 +68,12 @@ class WindSource(LeafSystem):
             "spatial_force",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc_spatial_force,
+            prerequisites_of_calc={self.time_ticket(), self.xd_ticket()},
         )
-        self.DeclareVectorOutputPort("F_aero_W", BasicVector(3), self._calc_force)
+        self.DeclareVectorOutputPort(
+            "F_aero_W", BasicVector(3), self._calc_force,
+            prerequisites_of_calc={self.time_ticket(), self.xd_ticket()},
+        )
 
     def _draw(self, context, discrete_state):
         k = round(context.get_time() / self._wind.noise_period)
@@ -71,7 +81,7 @@ class WindSource(LeafSystem):
 
     def _force(self, context) -> np.ndarray:
         noise = context.get_discrete_state_vector().GetAtIndex(0)
-        return wind_force(context.get_time(), noise, self._wind)
+        return wind_force(context.get_time(), noise, self._wind, self._direction)
 
     def _calc_force(self, context, output):
         output.set_value(self._force(context))

@@ -5,14 +5,25 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import GRAVITY_W, unpack_state
+from hexsep.kinematics import GRAVITY_W
 from hexsep.systems._cache import DeclareArrayCache
 
 
 def body_twist(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(R_WB, w_B [rad/s], v_B [m/s]): the body-frame twist T = (w, v) of the free-body state."""
-    R_WB, _, w_W, v_W = unpack_state(x)
-    return R_WB, R_WB.T @ w_W, R_WB.T @ v_W
+    """(R_WB, w_B [rad/s], v_B [m/s]): the body-frame twist T = (w, v) of the free-body state.
+
+    R_WB from the quaternion x[0:4] (normalised), built from Python floats: this runs at
+    the observer rate, where numpy's per-call overhead would dominate.
+    """
+    qw, qx, qy, qz = x[0:4].tolist()
+    n = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
+    R_WB = np.array([
+        [1 - n * (qy * qy + qz * qz), n * (qx * qy - qw * qz), n * (qx * qz + qw * qy)],
+        [n * (qx * qy + qw * qz), 1 - n * (qx * qx + qz * qz), n * (qy * qz - qw * qx)],
+        [n * (qx * qz - qw * qy), n * (qy * qz + qw * qx), 1 - n * (qx * qx + qy * qy)],
+    ])
+    R_BW = R_WB.T
+    return R_WB, R_BW @ x[7:10], R_BW @ x[10:13]
 
 
 def generalized_momentum(w_B: np.ndarray, v_B: np.ndarray, mass: float, inertia: np.ndarray):
@@ -27,9 +38,14 @@ def momentum_rate_model(
 
     ad_T^T P = (-w x (I w), -w x (m v)); W_g = (0, m R_WB^T g).
     """
-    rigid = -np.concatenate([np.cross(w_B, P[:3]), np.cross(w_B, P[3:])])
-    gravity = np.concatenate([np.zeros(3), mass * (R_WB.T @ GRAVITY_W)])
-    return rigid + gravity + W_p
+    wx, wy, wz = w_B.tolist()
+    ax, ay, az, bx, by, bz = P.tolist()
+    rigid = np.array([
+        wz * ay - wy * az, wx * az - wz * ax, wy * ax - wx * ay,  # -w x (I w)
+        wz * by - wy * bz, wx * bz - wz * bx, wy * bx - wx * by,  # -w x (m v)
+    ])
+    rigid[3:] += mass * (GRAVITY_W @ R_WB)
+    return rigid + W_p
 
 
 def observer_step(
@@ -74,14 +90,11 @@ class WrenchObserver(LeafSystem):
         initial = np.zeros(6) if delta_initial is None else np.asarray(delta_initial, float)
         self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        # [R_WB (9, row-major), w_B (3), P (6)]: computed once per plant state, used by
-        # both the update and the output.
-        self._kinematics = DeclareArrayCache(
-            self, "momentum", 18, self._calc_momentum, {self._plant_state.ticket()}
-        )
+        # The outputs are read at the logging and separation rate (20 Hz): W_hat is cached
+        # there, while the update (at the controller rate) computes P itself.
         self._wrench_hat = DeclareArrayCache(
             self, "wrench_hat", 6, self._calc_wrench_hat,
-            {self.xd_ticket(), self._kinematics.ticket()},
+            {self.xd_ticket(), self._plant_state.ticket()},
         )
         self.DeclareVectorOutputPort(
             "wrench_hat", 6, lambda c, o: o.set_value(self._wrench_hat.Eval(c)),
@@ -92,21 +105,17 @@ class WrenchObserver(LeafSystem):
             prerequisites_of_calc={self._wrench_hat.ticket()},
         )
 
-    def _calc_momentum(self, context) -> np.ndarray:
+    def _momentum(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         R_WB, w_B, v_B = body_twist(self._plant_state.Eval(context))
-        P = generalized_momentum(w_B, v_B, self._mass, self._inertia)
-        return np.concatenate([R_WB.ravel(), w_B, P])
+        return R_WB, w_B, generalized_momentum(w_B, v_B, self._mass, self._inertia)
 
     def _calc_wrench_hat(self, context) -> np.ndarray:
-        P = self._kinematics.Eval(context)[12:]
+        _, _, P = self._momentum(context)
         return self._K_0 * (P - context.get_discrete_state_vector().value())
 
     def _update(self, context, discrete_state):
-        k = self._kinematics.Eval(context)
-        R_WB, w_B, P = k[:9].reshape(3, 3), k[9:12], k[12:]
+        R_WB, w_B, P = self._momentum(context)
         w = self._rotor_speeds.Eval(context)
         f = momentum_rate_model(R_WB, w_B, P, self._M @ (np.abs(w) * w), self._mass)
-        delta = context.get_discrete_state_vector().value()
-        discrete_state.get_mutable_vector().set_value(
-            observer_step(delta, P, f, self._K_0, self._dt)
-        )
+        delta = context.get_discrete_state(0).value()
+        discrete_state.set_value(0, observer_step(delta, P, f, self._K_0, self._dt))
