@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from hexsep import report
 from hexsep.offline import BASELINE, separation_windows
+from hexsep.report import wind_ic_correlations
 from hexsep.scenario import LoadScenario
 from hexsep.separation import SEPARATION_METHODS, make_separator
 from hexsep.simulate import Simulate
@@ -137,19 +139,14 @@ def test_contact_triggers_calibration_in_closed_loop(wind_45_run):
 
 def wind_correlations(run) -> list[float]:
     """|corr| of each IC with the true wind along its direction, over calibration."""
-    s, d = run.series, run.separator_state.diagnostics
-    calibration = s["phase"] == 1
-    S = (s["F_obse"][calibration] - d.mu) @ d.W.T
-    wind = s["F_aero"][calibration] @ (np.array([1.0, 1.0, 0.0]) / np.sqrt(2))
-    return [abs(np.corrcoef(S[:, i], wind)[0, 1]) for i in range(3)]
+    d = run.separator_state.diagnostics
+    return wind_ic_correlations(run.series, d.W, d.mu)
 
 
 def picks_the_wind_ic(run) -> bool:
     """The chosen IC is the one that follows the wind, at least twice as well as the others."""
-    corr = wind_correlations(run)
-    chosen = run.separator_state.diagnostics.chosen_ic
-    others = [c for i, c in enumerate(corr) if i != chosen]
-    return corr[chosen] >= 2.0 * max(others)
+    return report.picks_the_wind_ic(wind_correlations(run),
+                                    run.separator_state.diagnostics.chosen_ic)
 
 
 @pytest.mark.xfail(strict=True, reason=(

@@ -55,7 +55,7 @@ def _grouped_bars(ax, labels: list[str], groups: dict[str, list[float]]) -> None
         ax.bar(x + (k - (len(groups) - 1) / 2) * width, values, width, label=name)
     ax.set_xticks(x, labels, rotation=30, ha="right")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
 def plot_model_error(rows: list[dict], path: Path) -> Path | None:
@@ -86,7 +86,7 @@ def plot_similarity(rows: list[dict], path: Path) -> Path | None:
         i = r["chosen_ic"]
         ax.plot(j + (i - 1) * width, r["similarity"][i], "kv", markersize=6)
     ax.plot([], [], "kv", label="chosen (smallest)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_yscale("log")
     ax.set_ylabel("similarity coefficient [-] (log)")
     ax.set_title("Similarity coefficients per IC, thesis method (Fig. 4.17)")
