@@ -143,3 +143,21 @@ def test_bad_sweep_arguments_are_refused(kwargs, message, tmp_path):
 def test_cli_refuses_an_unknown_scenario(capsys, tmp_path):
     assert main(["sweep", "--scenarios", "wind_46", "--out", str(tmp_path)]) == 2
     assert "wind_46" in capsys.readouterr().err
+
+
+def test_cli_sweep_prints_a_line_per_run_and_the_report(scenarios, tmp_path, capsys):
+    out = tmp_path / "cli"
+    code = main(["sweep", "--scenarios", "no_disturbance", "bad_mass", "--duration", "6",
+                 "--no-plots", "--quiet", "--out", str(out)])
+    (scenarios / "bad_mass.yaml").write_text("hexarotor: {mass: 0.0}\n")
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "no_disturbance: done in" in text and "bad_mass: done in" in text
+    assert f"wrote {out / 'REPORT.md'}; 2 of 2 scenarios finished" in text
+    # Now bad_mass is refused: the sweep says so, finishes the other, and exits 1.
+    code = main(["sweep", "--scenarios", "no_disturbance", "bad_mass", "--duration", "6",
+                 "--no-plots", "--quiet", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 1
+    assert "no_disturbance: skipped" in text and "bad_mass: failed" in text
+    assert "hexarotor.mass" in text and "1 of 2 scenarios finished" in text

@@ -1,0 +1,94 @@
+"""REPORT.md logic on hand-made rows: each finding's verdict follows its stated criterion."""
+
+import numpy as np
+import pytest
+
+from hexsep.report import (
+    findings,
+    picks_the_wind_ic,
+    rank_correlation,
+    render_report,
+    wind_ic_correlations,
+)
+
+
+def row(name, raw, separated, *, angle=None, model_error=False, **extra):
+    r = {"name": name, "status": "done", "error": "", "diverged": None, "tether": False,
+         "raw": dict(zip("xyz", raw, strict=True), total=float(np.linalg.norm(raw))),
+         "separated": {"total": separated}, "methods": {"thesis": {"total": separated}},
+         "similarity": [0.1, 1.0, 0.5], "chosen_ic": 0, "converged": True,
+         "wind_ic_corr": [0.9, 0.1, 0.2], "picks_wind": True, "wind_angle": angle,
+         "model_error": model_error}
+    r.update(extra)
+    return r
+
+
+def thesis_like_rows():
+    rows = [row("no_disturbance", [0.1, 0.1, 0.0], 0.3)]
+    for angle in (0, 45, 90):
+        c, s = np.cos(np.deg2rad(angle)), np.sin(np.deg2rad(angle))
+        rows.append(row(f"wind_{angle}", [2 * c + 0.1, 2 * s + 0.1, 0.0],
+                        2.5 if angle == 90 else 1.0, angle=angle))
+    rows.append(row("model_error", [0.5, 0.5, 0.5], 1.2, model_error=True))
+    rows.append(row("model_error_wind_90", [0.5, 2.5, 0.5], 3.0, angle=90, model_error=True))
+    return rows
+
+
+def verdicts(rows):
+    return {text.split(" (")[0]: ok for text, ok, _ in findings(rows)}
+
+
+def test_every_finding_reproduced_on_thesis_like_numbers():
+    v = verdicts(thesis_like_rows())
+    assert len(v) == 8 and all(v.values()), v
+
+
+def test_separation_not_lowering_the_error_is_reported_as_not_reproduced():
+    rows = thesis_like_rows()
+    rows[2]["separated"]["total"] = 5.0  # wind_45 separated worse than raw
+    v = verdicts(rows)
+    assert v["Separation lowers the error for wind angles away from the contact normal"] is False
+    assert sum(ok is False for ok in v.values()) == 1
+
+
+def test_wind_axis_share_against_the_angle_is_reported_as_not_reproduced():
+    rows = thesis_like_rows()
+    for r in rows[1:4]:
+        r["raw"]["x"], r["raw"]["y"] = r["raw"]["y"], r["raw"]["x"]
+    assert verdicts(rows)["Per-axis share follows the wind direction"] is False
+
+
+def test_wind_ic_criterion_needs_a_margin():
+    assert picks_the_wind_ic([0.5, 0.2, 0.1], 0)
+    assert not picks_the_wind_ic([0.5, 0.3, 0.1], 0)
+    assert not picks_the_wind_ic([0.5, 0.2, 0.1], 1)
+    assert picks_the_wind_ic(None, 0) is None
+
+
+def test_wind_ic_correlations_find_the_component_that_is_the_wind():
+    rng = np.random.default_rng(0)
+    n = 400
+    wind = rng.normal(size=n)
+    other = rng.normal(size=(n, 2))
+    F = np.column_stack([wind + other[:, 0], wind - other[:, 0], other[:, 1]])
+    series = {"phase": np.ones(n), "F_obse": F,
+              "F_aero": np.outer(wind + 2.0, [1.0, 1.0, 0.0]) / np.sqrt(2)}
+    # Rows of W: the wind (x + y), the x - y part, z.
+    W = np.array([[0.5, 0.5, 0.0], [0.5, -0.5, 0.0], [0.0, 0.0, 1.0]])
+    corr = wind_ic_correlations(series, W, np.zeros(3))
+    assert corr[0] == pytest.approx(1.0) and max(corr[1:]) < 0.15
+
+
+def test_rank_correlation():
+    assert rank_correlation([0, 1, 2, 3], [5, 6, 9, 10]) == pytest.approx(1.0)
+    assert rank_correlation([0, 1, 2, 3], [3, 2, 1, 0]) == pytest.approx(-1.0)
+
+
+def test_report_lists_failures_with_their_error():
+    rows = thesis_like_rows()
+    rows.append({"name": "broken", "status": "failed", "error": "ConfigError: bad mass",
+                 "raw": None, "separated": None, "methods": {}, "similarity": None,
+                 "chosen_ic": None, "converged": None, "diverged": None})
+    text = render_report(rows, [])
+    assert "| broken | failed (ConfigError: bad mass) |" in text
+    assert "## Failed or diverged" in text and "- broken: ConfigError: bad mass" in text
