@@ -89,8 +89,9 @@ def rotor_speeds_from_wrench(
     W: np.ndarray, M_inv: np.ndarray, w_min: float, w_max: float
 ) -> np.ndarray:
     """Rotor speeds [rad/s]: |w| w = M^-1 W (eq. 4.7), w = sign(.) sqrt(|.|), saturated."""
-    u = M_inv @ W
-    return np.minimum(np.maximum(np.sign(u) * np.sqrt(np.abs(u)), w_min), w_max)
+    return np.array([
+        min(max(math.copysign(math.sqrt(abs(u)), u), w_min), w_max) for u in (M_inv @ W).tolist()
+    ])
 
 
 class ImpedanceController(LeafSystem):
