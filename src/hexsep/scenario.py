@@ -52,7 +52,7 @@ class TrajectoryParams:
 class ControllerParams:
     """Impedance controller on E (§2.1, SPEC §3.5); gains in W for translation, B for rotation."""
 
-    period: float = 0.001  # [s] discrete update period (1 kHz)
+    period: float = 0.002  # [s] discrete update period (500 Hz; README "Performance")
     stiffness_translation: list[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # [N/m]
     damping_translation: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # [N s/m]
     stiffness_rotation: list[float] = field(default_factory=lambda: [30.0, 30.0, 60.0])  # [N m/rad]
@@ -88,9 +88,10 @@ class Scenario:
     seed: int = 0  # seeds the wind noise and FastICA
     duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
     model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
+    # 2 ms with TAMSI: see README "Performance" for what this trades against 1 ms "lagged".
     plant: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
-            time_step=0.001, discrete_contact_approximation="lagged"
+            time_step=0.002, discrete_contact_approximation="tamsi"
         )
     )
     hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
