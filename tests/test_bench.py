@@ -1,0 +1,168 @@
+"""The speed benchmark (hexsep.bench) and the fast paths it led to: same behaviour, no timing.
+
+No assertion here depends on wall time: the benchmark's figures are printed, not tested.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import AddMultibodyPlant, ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from hexsep import bench
+from hexsep.diagram import MakeClosedLoop
+from hexsep.params import HexarotorParams, WallParams
+from hexsep.scenario import LoadScenario, Scenario, TrajectoryParams
+from hexsep.systems.contact_sensor import interaction_wrench_W
+from hexsep.systems.hexarotor import RegisterTipCollision
+from hexsep.systems.trajectory import TrajectorySource, desired_state, phase_start_times
+from hexsep.systems.wall import AddWall
+from hexsep.systems.wind import wind_noise
+
+
+@pytest.fixture(scope="module")
+def floor_run():
+    scenario = LoadScenario("no_disturbance")
+    simulator, plant, body = bench.FloorSimulator(scenario)
+    plant_context = plant.GetMyContextFromRoot(simulator.get_context())
+    samples = {}
+    for t in (17.0, 27.0):
+        simulator.AdvanceTo(t)
+        x = plant.get_state_output_port().Eval(plant_context).copy()
+        results = plant.get_contact_results_output_port().Eval(plant_context)
+        _, F = interaction_wrench_W(results, plant.GetCollisionGeometriesForBody(body)[0],
+                                    body.index(), x[4:7])
+        samples[t] = (x, F)
+    return scenario, samples
+
+
+def test_floor_hovers_at_the_hover_point(floor_run):
+    scenario, samples = floor_run
+    x, F = samples[17.0]
+    tip = x[4:7] + scenario.hexarotor.p_BE
+    hover = [0.0, scenario.wall.position_y - scenario.trajectory.hover_gap,
+             scenario.trajectory.hover_height]
+    np.testing.assert_allclose(tip, hover, atol=0.02)
+    np.testing.assert_allclose(F, 0.0)
+
+
+def test_floor_pushes_the_wall_like_the_scenario(floor_run):
+    scenario, samples = floor_run
+    x, F = samples[27.0]  # sinus 1, in contact
+    push = scenario.controller.stiffness_translation[1] * scenario.trajectory.push_depth
+    assert -F[1] == pytest.approx(push, rel=0.35)
+    assert x[5] + scenario.hexarotor.rod_length == pytest.approx(scenario.wall.position_y,
+                                                                 abs=0.01)
+
+
+def test_floor_has_no_python_system():
+    from pydrake.systems.framework import LeafSystem
+
+    diagram, _, _ = bench.MakeFloorLoop(LoadScenario("wind_45"))
+    python_leaves = [s.get_name() for s in diagram.GetSystems()
+                     if isinstance(s, LeafSystem) and type(s).__module__.startswith("hexsep")]
+    assert python_leaves == []
+
+
+def test_block_profile_counts_every_callback():
+    scenario = LoadScenario("wind_45", overrides=["{duration: 0.1}"])
+    profile = bench.BlockProfile()
+    with bench.InstrumentLeafSystems(profile):
+        loop = MakeClosedLoop(scenario)
+    Simulator(loop.diagram).AdvanceTo(0.1)
+    blocks = profile.per_block()
+    steps = round(0.1 / scenario.controller.period)
+    assert blocks["controller"]["callbacks"]["_update"]["calls"] == steps
+    assert blocks["observer"]["callbacks"]["_update"]["calls"] == steps
+    assert blocks["wind"]["callbacks"]["_draw"]["calls"] == round(0.1 / scenario.wind.noise_period)
+    assert all(b["seconds"] > 0 for b in blocks.values())
+    # Outside the context manager, new systems are not instrumented.
+    MakeClosedLoop(scenario)
+    assert profile.per_block().keys() == blocks.keys()
+
+
+def test_quick_bench_writes_the_figures(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert bench.main(["--quick", "--out", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    for key in ["machine", "plant", "run", "profile", "fit", "sweep", "targets", "met"]:
+        assert key in figures
+    assert figures["run"]["real_time_factor"] > 0
+    assert figures["run"]["peak_rss_mib"] > 0
+    assert figures["profile"]["full_over_floor"] > 0
+    assert {"controller", "observer", "wind", "rotors"} <= figures["profile"]["blocks"].keys()
+    assert figures["sweep"]["speedup_2_workers"] > 0
+    assert figures["fit"]["median_ms"] > 0
+    printed = capsys.readouterr().out
+    assert "real-time factor" in printed and "full / floor" in printed
+
+
+def _push(force: float, tangential: float, plant_config) -> tuple[float, np.ndarray, np.ndarray]:
+    """hexsep.experiments.static_push with the scenario's plant config instead of its own."""
+    hexarotor, wall = HexarotorParams(), WallParams()
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(plant_config, builder)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    body = plant.AddRigidBody("B", SpatialInertia(
+        hexarotor.mass, np.zeros(3), UnitInertia(*np.array(hexarotor.inertia) / hexarotor.mass)))
+    RegisterTipCollision(plant, body, hexarotor, wall)
+    AddWall(plant, wall)
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyContextFromRoot(context)
+    applied = ExternallyAppliedSpatialForce()
+    applied.body_index = body.index()
+    applied.p_BoBq_B = hexarotor.p_BE
+    applied.F_Bq_W = SpatialForce(np.zeros(3), [tangential, force, 0.0])
+    plant.get_applied_spatial_force_input_port().FixValue(plant_context, [applied])
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform(
+        [0.0, wall.position_y - hexarotor.rod_length, 1.0]))
+    Simulator(diagram, context).AdvanceTo(1.5)
+    X_WB = plant.EvalBodyPoseInWorld(plant_context, body)
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    _, F = interaction_wrench_W(results, plant.GetCollisionGeometriesForBody(body)[0],
+                                body.index(), X_WB.translation())
+    v = plant.EvalBodySpatialVelocityInWorld(plant_context, body).translational()
+    return X_WB.translation()[1] + hexarotor.rod_length - wall.position_y, F, v
+
+
+def test_wall_keeps_its_stiffness_and_friction_with_the_default_plant():
+    config = Scenario().plant
+    depth_4, _, _ = _push(4.0, 0.0, config)
+    depth_6, _, _ = _push(6.0, 0.0, config)
+    assert 2.0 / (depth_6 - depth_4) == pytest.approx(WallParams().stiffness, rel=0.20)
+    mu = WallParams().friction
+    _, F_stick, v_stick = _push(5.0, 0.8 * mu * 5.0, config)
+    assert abs(v_stick[0]) < 1e-3
+    _, F_slide, v_slide = _push(5.0, 2.0 * mu * 5.0, config)
+    assert v_slide[0] > 0.1
+    assert -F_slide[0] / -F_slide[1] == pytest.approx(mu, rel=0.02)
+
+
+def test_trajectory_source_plays_desired_state():
+    traj = TrajectoryParams()
+    p_WE0 = np.array([0.0, 0.5, 0.0])
+    source = TrajectorySource(traj, p_WE0=p_WE0, wall_y=5.0)
+    context = source.CreateDefaultContext()
+    starts = phase_start_times(traj)
+    times = np.concatenate([np.arange(-0.1, starts[-1] + 1.0, 0.002), starts])
+    square_start = starts[5]  # desired_state gives sign(sin(0)) = 0 there, the source +A
+    for t in times[times != square_start]:
+        context.SetTime(t)
+        p, v, phase = desired_state(t, traj, p_WE0=p_WE0, wall_y=5.0)
+        np.testing.assert_allclose(source.GetOutputPort("p_WD").Eval(context), p, atol=1e-12)
+        np.testing.assert_allclose(source.GetOutputPort("v_WD").Eval(context), v, atol=1e-12)
+        assert source.GetOutputPort("phase").Eval(context)[0] == phase
+
+
+def test_wind_noise_is_philox_counter_k():
+    for seed in (0, 45, 2**40 + 3):
+        for k in (0, 1, 7, 1234, 10**6):
+            generator = np.random.Generator(np.random.Philox(key=seed, counter=k))
+            assert wind_noise(seed, k) == float(generator.standard_normal())
