@@ -34,7 +34,7 @@ import numpy as np
 
 DEFAULT_SCENARIO = "wind_45"
 SWEEP_SCENARIOS = ["wind_0", "wind_45", "wind_90", "no_disturbance"]
-SWEEP_DURATION = 30.0  # [s] simulated per sweep run (take-off, hover, push, part of sinus 1)
+SWEEP_DURATION = None  # whole trajectory per sweep run (67 s), as `hexsep sweep` runs them
 QUICK_DURATION = 4.0  # [s] --quick: a smoke test of every measurement, not a figure
 QUICK_SWEEP_DURATION = 1.0  # [s]
 TARGETS = {  # issue 5, on a 2-core machine
@@ -332,19 +332,19 @@ def run_full(scenario, end: float) -> float:
 
 
 # ----------------------------------------------------------------------------- measurements
-def _load(name: str, duration: float | None):
+def _load(name: str, duration: float | None, overrides: tuple[str, ...] = ()):
     from hexsep.scenario import LoadScenario
 
-    overrides = [] if duration is None else [f"{{duration: {duration!r}}}"]
-    return LoadScenario(name, overrides=overrides)
+    extra = [] if duration is None else [f"{{duration: {duration!r}}}"]
+    return LoadScenario(name, overrides=[*overrides, *extra])
 
 
-def _run_in_fresh_process(name: str, duration: float | None) -> dict:
+def _run_in_fresh_process(name: str, duration: float | None, overrides: tuple[str, ...]) -> dict:
     """One ``Simulate`` (no files) in this process: speed, peak RSS, separator samples."""
     from hexsep.simulate import Simulate
 
     start = time.perf_counter()
-    result = Simulate(_load(name, duration), plots=False)
+    result = Simulate(_load(name, duration, overrides), plots=False)
     total = time.perf_counter() - start
     state = result.separator_state
     return {
@@ -359,15 +359,17 @@ def _run_in_fresh_process(name: str, duration: float | None) -> dict:
     }
 
 
-def measure_default_run(name: str, duration: float | None) -> dict:
+def measure_default_run(name: str, duration: float | None, overrides: tuple[str, ...] = ()) -> dict:
     """Real-time factor and peak resident memory of one run, in a spawned process."""
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(_run_in_fresh_process, name, duration).result()
+        return pool.submit(_run_in_fresh_process, name, duration, overrides).result()
 
 
-def measure_profile(name: str, duration: float | None, repeats: int = 2) -> dict:
+def measure_profile(
+    name: str, duration: float | None, repeats: int = 2, overrides: tuple[str, ...] = ()
+) -> dict:
     """Full loop and floor, alternately ``repeats`` times (best of), then one instrumented run.
 
     The full loop here is a bare ``Simulator.AdvanceTo`` (no divergence checks, no result
@@ -377,7 +379,7 @@ def measure_profile(name: str, duration: float | None, repeats: int = 2) -> dict
 
     from hexsep.diagram import MakeClosedLoop
 
-    scenario = _load(name, duration)
+    scenario = _load(name, duration, overrides)
     end = MakeClosedLoop(scenario).end_time()
     full, floor = [], []
     for _ in range(repeats):
@@ -413,6 +415,13 @@ def measure_profile(name: str, duration: float | None, repeats: int = 2) -> dict
         "python_percent": 100.0 * python_s / instrumented_s,
         "rest_s": instrumented_s - python_s,
         "rest_percent": 100.0 * (instrumented_s - python_s) / instrumented_s,
+        "steps": round(end / scenario.controller.period),
+        "per_step_us": {  # per controller period, the rate of every per-step Python call
+            "full": 1e6 * full_s * scenario.controller.period / end,
+            "floor": 1e6 * floor_s * scenario.controller.period / end,
+            "hexsep_python": 1e6 * python_s * scenario.controller.period / end,
+            "other_excess": 1e6 * (full_s - floor_s - python_s) * scenario.controller.period / end,
+        },
         "blocks": dict(sorted(blocks.items(), key=lambda kv: -kv[1]["seconds"])),
     }
 
@@ -450,8 +459,13 @@ def _sweep_once(names: list[str], jobs: int, duration: float | None) -> tuple[fl
                  if k in inspect.signature(run_sweep).parameters}
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
-            run_sweep(names, out, jobs=jobs, force=True, duration=duration, **extra)
-            return time.perf_counter() - start, "hexsep.sweep.run_sweep"
+            records = run_sweep(names, out, jobs=jobs, force=True, duration=duration, **extra)
+            wall = time.perf_counter() - start
+        failed = [f"{r['name']}: {r['status']} {r.get('error', '')}" for r in records
+                  if r["status"] != "done"]
+        if failed:
+            raise RuntimeError(f"sweep runs did not complete: {failed}")
+        return wall, "hexsep.sweep.run_sweep"
     from concurrent.futures import ProcessPoolExecutor
 
     start = time.perf_counter()
@@ -490,6 +504,18 @@ def machine() -> dict:
 
 
 # ----------------------------------------------------------------------------- report
+def sweep_line(sw: dict | None, t: dict) -> str:
+    """The sweep figures as one line of the report."""
+    if sw is None:
+        return "sweep: not measured (--no-sweep)"
+    runs = "whole" if sw["duration_s"] is None else f"{sw['duration_s']:g} sim s"
+    return (f"sweep of {len(sw['scenarios'])} {runs} runs ({sw['runner']}): 1 worker "
+            f"{sw['wall_1_worker_s']:.1f} s ({sw['runs_per_min_1_worker']:.1f} runs/min), "
+            f"2 workers {sw['wall_2_workers_s']:.1f} s ({sw['runs_per_min_2_workers']:.1f} "
+            f"runs/min), speed-up {sw['speedup_2_workers']:.2f}   "
+            f"target >= {t['sweep_speedup_2_workers_min']:g}")
+
+
 def format_report(figures: dict) -> str:
     """The figures as the text the benchmark prints."""
     r, p, f, sw = figures["run"], figures["profile"], figures["fit"], figures["sweep"]
@@ -499,7 +525,8 @@ def format_report(figures: dict) -> str:
         f"{', quick' if figures['quick'] else ''}) on {figures['machine']['cpu']}, "
         f"{figures['machine']['cores']} cores, "
         f"load {figures['machine']['load_average_at_start'][0]:.2f}",
-        f"plant: {figures['plant']}",
+        f"plant: {figures['plant']}"
+        + (f", overrides {figures['overrides']}" if figures["overrides"] else ""),
         "",
         f"real-time factor (Simulate, fresh process): {r['real_time_factor']:.2f}  "
         f"({r['simulated_s']:.1f} sim s in {r['loop_wall_s']:.2f} wall s; whole Simulate call "
@@ -512,12 +539,13 @@ def format_report(figures: dict) -> str:
         f"target < {t['peak_rss_mib_max']:.0f}",
         f"separation fit ({f['samples_prio']} prio + {f['samples_cali']} cali samples): "
         f"median {f['median_ms']:.1f} ms (min {f['min_ms']:.1f}) over {f['repeats']}",
-        f"sweep of {len(sw['scenarios'])} runs of {sw['duration_s']:g} sim s ({sw['runner']}): "
-        f"1 worker {sw['wall_1_worker_s']:.1f} s "
-        f"({sw['runs_per_min_1_worker']:.1f} runs/min), 2 workers {sw['wall_2_workers_s']:.1f} s "
-        f"({sw['runs_per_min_2_workers']:.1f} runs/min), speed-up {sw['speedup_2_workers']:.2f}   "
-        f"target >= {t['sweep_speedup_2_workers_min']:g}",
+        sweep_line(sw, t),
         "",
+        f"per {1e3 * figures['plant']['controller_period']:g} ms step: full "
+        f"{p['per_step_us']['full']:.0f} us = floor {p['per_step_us']['floor']:.0f} us "
+        f"+ hexsep Python callbacks {p['per_step_us']['hexsep_python']:.0f} us (instrumented) "
+        f"+ other {p['per_step_us']['other_excess']:.0f} us (pybind11 calls and conversions, "
+        f"Drake framework work of the extra systems)",
         f"instrumented run: {p['instrumented_wall_s']:.2f} wall s; hexsep Python "
         f"{p['python_s']:.2f} s ({p['python_percent']:.1f} %), rest (Drake plant, geometry, "
         f"contact, framework) {p['rest_s']:.2f} s ({p['rest_percent']:.1f} %)",
@@ -531,20 +559,28 @@ def format_report(figures: dict) -> str:
                             * kv[1]["us_per_call"]):
             lines.append(f"{'':<20}{cb:<26}{c['calls']:>9}{c['us_per_call']:>10.1f}")
     met = figures["met"]
-    lines += ["", "targets: " + ", ".join(f"{k} {'met' if v else 'NOT met'}"
-                                          for k, v in met.items())]
+    verdict = {True: "met", False: "NOT met", None: "not measured"}
+    lines += ["", "targets: " + ", ".join(f"{k} {verdict[v]}" for k, v in met.items())]
     return "\n".join(lines)
 
 
-def run_bench(*, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int = 5) -> dict:
-    """All the figures of one benchmark run (see the module docstring)."""
+def run_bench(
+    *, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int = 5,
+    overrides: tuple[str, ...] = (), sweep: bool = True,
+) -> dict:
+    """All the figures of one benchmark run (see the module docstring).
+
+    ``overrides`` (YAML snippets) apply to the timed scenario and the floor, not to the sweep,
+    which runs the scenarios as ``hexsep sweep`` does.
+    """
     duration = QUICK_DURATION if quick else None
     sweep_names = SWEEP_SCENARIOS[:2] if quick else SWEEP_SCENARIOS
     sweep_duration = QUICK_SWEEP_DURATION if quick else SWEEP_DURATION
     info = machine()
-    run = measure_default_run(scenario, duration)
+    run = measure_default_run(scenario, duration, overrides)
     F_prio, F_cali = np.array(run.pop("F_prio")), np.array(run.pop("F_cali"))
-    profile = measure_profile(scenario, duration, repeats=1 if quick else 2)
+    profile = measure_profile(scenario, duration, repeats=1 if quick else 2,
+                              overrides=overrides)
     if len(F_prio) >= 2 and len(F_cali) >= 10:
         fit = measure_fit(F_prio, F_cali, run["seed"], fit_repeats)
     else:  # a quick run may stop before calibration ends: fit synthetic-length samples
@@ -552,10 +588,11 @@ def run_bench(*, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int
         fit = measure_fit(rng.standard_normal((200, 3)), rng.standard_normal((300, 3)), 0,
                           fit_repeats)
         fit["synthetic"] = True
-    sweep = measure_sweep(sweep_names, sweep_duration)
-    scenario_obj = _load(scenario, duration)
+    sweep = measure_sweep(sweep_names, sweep_duration) if sweep else None
+    scenario_obj = _load(scenario, duration, overrides)
     figures = {
         "scenario": scenario,
+        "overrides": list(overrides),
         "quick": quick,
         "machine": info,
         "plant": {"time_step": scenario_obj.plant.time_step,
@@ -573,7 +610,8 @@ def run_bench(*, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int
     figures["met"] = {
         "real_time_factor": run["real_time_factor"] >= TARGETS["real_time_factor_min"],
         "full_over_floor": profile["full_over_floor"] <= TARGETS["full_over_floor_max"],
-        "sweep_speedup": sweep["speedup_2_workers"] >= TARGETS["sweep_speedup_2_workers_min"],
+        "sweep_speedup": None if sweep is None
+        else sweep["speedup_2_workers"] >= TARGETS["sweep_speedup_2_workers_min"],
         "peak_rss": run["peak_rss_mib"] < TARGETS["peak_rss_mib_max"],
     }
     return figures
@@ -591,11 +629,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default=DEFAULT_SCENARIO,
                         help=f"scenario to time (default {DEFAULT_SCENARIO})")
     parser.add_argument("--fit-repeats", type=int, default=5, help="separation fit repeats")
+    parser.add_argument("--set", action="append", default=[], metavar="YAML",
+                        help="scenario override for the timed run and the floor, e.g. "
+                             "'{plant: {time_step: 0.001}}' (repeatable; not the sweep)")
+    parser.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
     args = parser.parse_args(argv)
-    figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats)
-    print(format_report(figures))
+    figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats,
+                        overrides=tuple(args.set), sweep=not args.no_sweep)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(figures, indent=2) + "\n")
+    print(format_report(figures))
     print(f"wrote {args.out}")
     return 0
 
