@@ -487,8 +487,12 @@ def measure_sweep(names: list[str], duration: float | None) -> dict:
 
 def machine() -> dict:
     """Where the figures come from."""
-    import pydrake
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        drake = version("drake")
+    except PackageNotFoundError:
+        drake = ""
     model = ""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -498,7 +502,7 @@ def machine() -> dict:
     except OSError:
         pass
     return {"cpu": model, "cores": os.cpu_count(), "python": platform.python_version(),
-            "drake": getattr(pydrake, "__version__", ""), "numpy": np.__version__,
+            "drake": drake, "numpy": np.__version__,
             "platform": platform.platform(),
             "load_average_at_start": list(os.getloadavg())}
 
