@@ -637,6 +637,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="scenario override for the timed run and the floor, e.g. "
                              "'{plant: {time_step: 0.001}}' (repeatable; not the sweep)")
     parser.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
+    if argv and argv[0] == "--":  # `hexsep bench -- --quick` passes the separator through
+        argv = argv[1:]
     args = parser.parse_args(argv)
     figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats,
                         overrides=tuple(args.set), sweep=not args.no_sweep)
