@@ -133,3 +133,10 @@ def test_measure_block_figures_script():
     lines = result.stdout.splitlines()
     assert lines[0].startswith("wall: effective stiffness between 4 and 6 N:")
     assert "free-flight" in lines[1] and "ContactResults" in lines[2]
+
+
+def test_bench_subcommand_takes_its_own_options(tmp_path):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--no-sweep", "--out", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    assert figures["quick"] is True

@@ -112,26 +112,25 @@ def _sweep(args) -> int:
     return 1 if bad else 0
 
 
-def _bench(args) -> int:
-    from hexsep.bench import main as bench_main
-
-    return bench_main(args.bench_args)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hexsep", description=__doc__)
     sub = parser.add_subparsers(dest="command")
     _add_simulate(sub)
     _add_sweep(sub)
-    bench = sub.add_parser("bench", help="speed benchmark (scripts/bench.py); see --help",
-                           add_help=False)
-    bench.add_argument("bench_args", nargs=argparse.REMAINDER)
+    sub.add_parser("bench", help="speed benchmark (scripts/bench.py); hexsep bench --help",
+                   add_help=False)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["bench"]:
+        # The benchmark has its own parser; hand it every argument after "bench".
+        from hexsep.bench import main as bench_main
+
+        return bench_main(argv[1:])
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
     try:
-        return {"simulate": _simulate, "sweep": _sweep, "bench": _bench}[args.command](args)
+        return {"simulate": _simulate, "sweep": _sweep}[args.command](args)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from hexsep.params import TetherParams
+from hexsep.systems._spatial_force import force_at_body_origin
 
 
 def tether_force(t: float, p_WB: np.ndarray, tether: TetherParams) -> np.ndarray:
@@ -65,8 +65,4 @@ class TetherSource(LeafSystem):
         output.set_value(self._force(context))
 
     def _calc_spatial_force(self, context, output):
-        applied = ExternallyAppliedSpatialForce()
-        applied.body_index = self._body_index
-        applied.p_BoBq_B = np.zeros(3)
-        applied.F_Bq_W = SpatialForce(np.zeros(3), self._force(context))
-        output.set_value([applied])
+        output.set_value(force_at_body_origin(self._body_index, self._force(context)))
