@@ -115,10 +115,15 @@ def test_a_failing_scenario_does_not_stop_the_others(scenarios, tmp_path):
     assert "## Failed or diverged" in report and "bad_mass" in report
 
 
-def test_dask_local_cluster_path(scenarios, tmp_path):
-    pytest.importorskip("distributed")
-    records = run_sweep(["no_disturbance", "wind_45"], tmp_path / "dask", jobs=2,
-                        duration=12.0, executor="dask", plots=False)
+def test_dask_path_through_a_loopback_scheduler(scenarios, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    # A LocalCluster on loopback stands for a remote one: the sweep only gets its address,
+    # as from --scheduler HOST:PORT.
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address.removeprefix("tcp://")
+        records = run_sweep(["no_disturbance", "wind_45"], tmp_path / "dask", jobs=2,
+                            duration=12.0, executor="dask", scheduler=address, plots=False)
     assert [r["status"] for r in records] == ["done", "done"]
     assert (tmp_path / "dask" / "REPORT.md").is_file()
     # The same runs through the local pool give the same numbers bit for bit.
