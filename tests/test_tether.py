@@ -50,3 +50,29 @@ def test_observer_sees_the_tether_in_hover():
     # slow next to it, so the lag error is ~ 2 pi 0.7 / 15 of the 0.3 N sway amplitude.
     error = s["F_obse"][hover] - s["F_tether"][hover]
     assert np.sqrt(np.mean(np.sum(error**2, axis=1))) < 0.1
+
+
+def test_block_ports_and_outputs_match_the_force_law():
+    from pydrake.multibody.tree import BodyIndex
+
+    from hexsep.systems.tether import TetherSource
+
+    tether = TetherParams(enabled=True)
+    block = TetherSource(tether, body_index=BodyIndex(1), num_states=13)
+    assert block.get_input_port(0).get_name() == "plant_state"
+    assert [block.get_output_port(i).get_name() for i in range(2)] == [
+        "spatial_force", "F_tether_W"]
+    context = block.CreateDefaultContext()
+    context.SetTime(0.4)
+    x = np.zeros(13)
+    x[0] = 1.0
+    x[4:7] = [0.2, 4.3, 1.0]
+    block.get_input_port(0).FixValue(context, x)
+    expected = tether_force(0.4, x[4:7], tether)
+    np.testing.assert_allclose(block.GetOutputPort("F_tether_W").Eval(context), expected,
+                               rtol=0, atol=1e-15)
+    [applied] = block.GetOutputPort("spatial_force").Eval(context)
+    assert applied.body_index == BodyIndex(1)
+    np.testing.assert_allclose(applied.F_Bq_W.translational(), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(applied.F_Bq_W.rotational(), np.zeros(3))
+    np.testing.assert_allclose(applied.p_BoBq_B, np.zeros(3))
