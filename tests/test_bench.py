@@ -7,21 +7,15 @@ import json
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import AddMultibodyPlant, ExternallyAppliedSpatialForce
-from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
 
 from hexsep import bench
 from hexsep.diagram import MakeClosedLoop
-from hexsep.params import HexarotorParams, WallParams
+from hexsep.experiments import static_push
+from hexsep.params import WallParams
 from hexsep.scenario import LoadScenario, Scenario, TrajectoryParams
 from hexsep.systems.contact_sensor import interaction_wrench_W
-from hexsep.systems.hexarotor import RegisterTipCollision
 from hexsep.systems.trajectory import TrajectorySource, desired_state, phase_start_times
-from hexsep.systems.wall import AddWall
 from hexsep.systems.wind import wind_noise
 
 
@@ -103,33 +97,10 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
 
 
 def _push(force: float, tangential: float, plant_config) -> tuple[float, np.ndarray, np.ndarray]:
-    """hexsep.experiments.static_push with the scenario's plant config instead of its own."""
-    hexarotor, wall = HexarotorParams(), WallParams()
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(plant_config, builder)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
-    body = plant.AddRigidBody("B", SpatialInertia(
-        hexarotor.mass, np.zeros(3), UnitInertia(*np.array(hexarotor.inertia) / hexarotor.mass)))
-    RegisterTipCollision(plant, body, hexarotor, wall)
-    AddWall(plant, wall)
-    plant.Finalize()
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyContextFromRoot(context)
-    applied = ExternallyAppliedSpatialForce()
-    applied.body_index = body.index()
-    applied.p_BoBq_B = hexarotor.p_BE
-    applied.F_Bq_W = SpatialForce(np.zeros(3), [tangential, force, 0.0])
-    plant.get_applied_spatial_force_input_port().FixValue(plant_context, [applied])
-    plant.SetFreeBodyPose(plant_context, body, RigidTransform(
-        [0.0, wall.position_y - hexarotor.rod_length, 1.0]))
-    Simulator(diagram, context).AdvanceTo(1.5)
-    X_WB = plant.EvalBodyPoseInWorld(plant_context, body)
-    results = plant.get_contact_results_output_port().Eval(plant_context)
-    _, F = interaction_wrench_W(results, plant.GetCollisionGeometriesForBody(body)[0],
-                                body.index(), X_WB.translation())
-    v = plant.EvalBodySpatialVelocityInWorld(plant_context, body).translational()
-    return X_WB.translation()[1] + hexarotor.rod_length - wall.position_y, F, v
+    """hexsep.experiments.static_push with the scenario's plant config: (depth, F_W, v_W)."""
+    depth, (_, F), v = static_push(force, tangential=tangential, duration=1.5,
+                                   plant_config=plant_config)
+    return depth, F, v
 
 
 def test_wall_keeps_its_stiffness_and_friction_with_the_default_plant():

@@ -32,17 +32,19 @@ def static_push(
     duration: float = 2.0,
     hexarotor: HexarotorParams | None = None,
     wall: WallParams | None = None,
+    plant_config: MultibodyPlantConfig | None = None,
 ):
     """A free body carrying the tip pad, gravity off, pushed with a constant force into the wall.
 
     The force acts at the tip E (so it makes no moment): ``force`` [N] along +y, into the
     wall, and ``tangential`` [N] along +x. Returns (penetration [m] of E, (tau, F) contact
     wrench on the body in W [N m, N], body velocity [m/s] in W) after ``duration`` [s].
+    ``plant_config`` defaults to a 1 ms discrete plant (Drake's default contact solver).
     """
     hex_params = hexarotor or HexarotorParams()
     wall_params = wall or WallParams()
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3), builder)
+    plant, _ = AddMultibodyPlant(plant_config or MultibodyPlantConfig(time_step=1e-3), builder)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     body = plant.AddRigidBody(
         "B",
