@@ -35,7 +35,7 @@ def thesis_like_rows():
 
 
 def verdicts(rows):
-    return {text.split(" (")[0]: ok for text, ok, _ in findings(rows)}
+    return {text.split(" (")[0]: ok for text, ok, _, _ in findings(rows)}
 
 
 def test_every_finding_reproduced_on_thesis_like_numbers():
@@ -92,3 +92,19 @@ def test_report_lists_failures_with_their_error():
     text = render_report(rows, [])
     assert "| broken | failed (ConfigError: bad mass) |" in text
     assert "## Failed or diverged" in text and "- broken: ConfigError: bad mass" in text
+
+
+def test_findings_that_do_not_reproduce_carry_measured_evidence():
+    rows = thesis_like_rows()
+    for r in rows[1:4]:
+        r["separated"]["total"] = 3.0
+        r["methods"]["hover_baseline"] = {"total": 0.4}
+    w45 = rows[2]
+    w45.update(picks_wind=False, wind_ic_corr=[0.05, 0.1, 0.06],
+               chosen_inte_corr=[0.98, 0.02, 0.01])
+    why = {text.split(" (")[0]: reason for text, ok, _, reason in findings(rows) if not ok}
+    lowers = why["Separation lowers the error for wind angles away from the contact normal"]
+    assert "0.400 to 0.400 N against raw" in lowers and "in 1 of 2 of these runs" in lowers
+    wind_ic = why["At 45 deg the wind IC has the smallest similarity coefficient"]
+    assert "along x instead (|corr| 0.98" in wind_ic
+    assert "Why: the chosen IC follows" in render_report(rows, [])

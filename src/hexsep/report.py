@@ -42,6 +42,17 @@ def wind_ic_correlations(series: dict, W, mu) -> list[float] | None:
     return [float(abs(np.corrcoef(S[:, i], wind)[0, 1])) for i in range(S.shape[1])]
 
 
+def chosen_ic_interaction_correlations(series: dict, W, mu, chosen_ic: int) -> list[float]:
+    """|corr| of the chosen IC with each axis of the true interaction force, over calibration
+    (0 for an axis where the force is constant)."""
+    calibration = np.asarray(series["phase"]) == 1
+    F = np.asarray(series["F_obse"])[calibration]
+    S = (F - np.asarray(mu)) @ np.asarray(W)[chosen_ic]
+    F_inte = np.asarray(series["F_inte"])[calibration]
+    return [float(abs(np.corrcoef(S, F_inte[:, k])[0, 1])) if np.ptp(F_inte[:, k]) > 0 else 0.0
+            for k in range(3)]
+
+
 def picks_the_wind_ic(correlations: list[float] | None, chosen_ic: int) -> bool | None:
     """True if the chosen IC follows the wind WIND_IC_MARGIN times better than any other."""
     if correlations is None:
@@ -58,7 +69,8 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
     row = {"name": run_dir.name, "status": (record or {}).get("status", "done"),
            "error": (record or {}).get("error", ""), "raw": None, "separated": None,
            "methods": {}, "similarity": None, "chosen_ic": None, "converged": None,
-           "wind_ic_corr": None, "picks_wind": None, "wind_angle": None,
+           "wind_ic_corr": None, "picks_wind": None, "chosen_inte_corr": None,
+           "wind_angle": None,
            "model_error": False, "tether": False, "diverged": None}
     try:
         summary = json.loads((run_dir / "summary.json").read_text())
@@ -87,6 +99,8 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
         series = read_series(run_dir / "timeseries.csv")
         row["wind_ic_corr"] = wind_ic_correlations(series, diagnostics["W"], diagnostics["mu"])
         row["picks_wind"] = picks_the_wind_ic(row["wind_ic_corr"], row["chosen_ic"])
+        row["chosen_inte_corr"] = chosen_ic_interaction_correlations(
+            series, diagnostics["W"], diagnostics["mu"], diagnostics["chosen_ic"])
     return row
 
 
@@ -111,8 +125,43 @@ def _verdict(ok: bool | None) -> str:
     return {True: "**reproduced**", False: "**not reproduced**", None: "**not tested**"}[ok]
 
 
-def findings(rows: list[dict]) -> list[tuple[str, bool | None, str]]:
-    """(finding, reproduced?, the numbers behind it) for each finding of SPEC §6."""
+def _why_not_lower(rows: list[dict]) -> str:
+    """Evidence for a separation that does not lower the error, from the same runs."""
+    baseline = [r["methods"]["hover_baseline"]["total"] for r in rows
+                if "hover_baseline" in r["methods"]]
+    parts = []
+    if baseline:
+        raw = [r["raw"]["total"] for r in rows]
+        parts.append(f"subtracting the hover mean alone (no ICA) gives {min(baseline):.3f} to "
+                     f"{max(baseline):.3f} N against raw {min(raw):.3f} to {max(raw):.3f} N, so "
+                     "most of the raw error is the disturbance's constant part, which the "
+                     "thesis's offset (mu added back) keeps in F_inte_hat: the ICA acts on the "
+                     "fluctuations only")
+    picked = [r for r in rows if r["picks_wind"] is not None]
+    if picked:
+        parts.append(f"the chosen IC follows the wind (criterion below) in "
+                     f"{sum(bool(r['picks_wind']) for r in picked)} of {len(picked)} of these runs")
+    return "; ".join(parts)
+
+
+def _why_not_wind_ic(row: dict) -> str:
+    """Evidence for a chosen IC that is not the wind's: what it follows instead."""
+    corr = row["chosen_inte_corr"]
+    if not corr:
+        return ""
+    axis = int(np.argmax(corr))
+    return (f"the chosen IC follows the true interaction force along {'xyz'[axis]} instead "
+            f"(|corr| {corr[axis]:.2f} over calibration; along x that is the sliding "
+            f"contact's friction): friction (x), the normal force (y) and the wind (x-y plane) "
+            f"are more sources than the informative channels (z carries none)")
+
+
+def findings(rows: list[dict]) -> list[tuple[str, bool | None, str, str]]:
+    """(finding, reproduced?, the numbers behind it, why not) for each finding of SPEC §6.
+
+    "why not" is evidence measured on the same runs, given when a finding does not
+    reproduce and there is something to measure; otherwise ''.
+    """
     by_name = {r["name"]: r for r in rows if r["raw"]}
     wind = sorted((r for r in by_name.values() if r["wind_angle"] is not None
                    and not r["model_error"] and not r["tether"]), key=lambda r: r["wind_angle"])
@@ -161,7 +210,8 @@ def findings(rows: list[dict]) -> list[tuple[str, bool | None, str]]:
                     len(lower) == len(away),
                     f"lower at {len(lower)} of {len(away)} angles; " + ", ".join(
                         f"{r['wind_angle']:g} deg {r['separated']['total']:.3f} vs "
-                        f"{r['raw']['total']:.3f} N" for r in away)))
+                        f"{r['raw']['total']:.3f} N" for r in away),
+                    _why_not_lower(away) if len(lower) < len(away) else ""))
     worse = [n for n in ("no_disturbance", "wind_90") if n in by_name]
     if worse:
         ok = all(total(n, "separated") > total(n) for n in worse)
@@ -182,8 +232,17 @@ def findings(rows: list[dict]) -> list[tuple[str, bool | None, str]]:
                     f"the chosen IC follows the true wind {WIND_IC_MARGIN:g}x better than the "
                     f"others (|corr| over calibration)", w45["picks_wind"],
                     f"similarity {_floats(w45['similarity'])}, chosen IC {w45['chosen_ic']}; "
-                    f"|corr| with the wind {_floats(corr)}"))
-    return out
+                    f"|corr| with the wind {_floats(corr)}",
+                    _why_not_wind_ic(w45) if w45["picks_wind"] is False else ""))
+    tethered = [r for r in by_name.values() if r["tether"]]
+    for r in tethered:
+        out.append(("More disturbance sources than force channels defeat the separation "
+                    f"(§5.2, §6.2; {r['name']}): separated worse than raw",
+                    r["separated"]["total"] > r["raw"]["total"],
+                    f"separated {r['separated']['total']:.3f} vs raw {r['raw']['total']:.3f} N; "
+                    + ", ".join(f"{m} {v['total']:.3f} N" for m, v in sorted(r["methods"].items())
+                                if m != "thesis"), ""))
+    return [item if len(item) == 4 else (*item, "") for item in out]
 
 
 def _floats(values, digits: int = 3) -> str:
@@ -250,8 +309,8 @@ def render_report(rows: list[dict], figures: list[Path]) -> str:
     found = findings(rows)
     if not found:
         lines.append("The sweep lacks the scenarios the findings need.")
-    for text, ok, numbers in found:
-        lines.append(f"- {_verdict(ok)}: {text}. {numbers}.")
+    for text, ok, numbers, why in found:
+        lines.append(f"- {_verdict(ok)}: {text}. {numbers}." + (f" Why: {why}." if why else ""))
     failed = [r for r in rows if r["status"] in ("failed", "diverged") or r["diverged"]]
     if failed:
         lines += ["", "## Failed or diverged", ""]
