@@ -28,12 +28,6 @@ from hexsep.separation import (
 )
 
 T_S = 0.05  # separation sample period [s]
-TOL = 1e-4  # FastICA tol, Table 3.1
-# FastICA stops when every row of its whitened unmixing matrix turned by less than
-# arccos(1 - tol) ~ sqrt(2 tol) = 1.4e-2 rad in the last iteration; the iteration converges
-# (at least) quadratically, so the distance to the exact optimum is below that last step.
-# Two fits of equivalent data therefore agree to ~sqrt(2 tol) relative to the signal.
-ICA_RTOL = np.sqrt(2 * TOL)
 
 
 def well_conditioned_mixing(rng: np.random.Generator, max_cond: float = 5.0) -> np.ndarray:
@@ -253,10 +247,16 @@ def test_similarity_rejects_mismatched_components():
 # Invariances (hypothesis) --------------------------------------------------------------------
 
 
+# FastICA run to the optimum: with Table 3.1's tol = 1e-4 it can stop early at a point that is
+# not the optimum (hypothesis found channel scalings where it stops after 2 iterations with
+# the wind split over two ICs, see docs/separation.md), and then no invariance can hold.
+TIGHT = dict(tol=1e-10, max_iter=2000)
+
+
 @pytest.fixture(scope="module")
 def invariance_case():
     _, _, _, F_prio, F_cali = hover_and_calibration(seed=0)
-    separator = ThesisSeparator(seed=0)
+    separator = ThesisSeparator(seed=0, **TIGHT)
     separator.fit(F_prio, F_cali)
     F_inte_hat, _ = separator.transform(F_cali)
     return F_prio, F_cali, F_inte_hat
@@ -270,18 +270,18 @@ def invariance_case():
 def test_f_inte_hat_is_equivariant_to_channel_permutation_and_scaling(
     invariance_case, permutation, log_scale
 ):
-    # F' = F P D  ->  F_inte_hat' = F_inte_hat P D. The ICA optimum is equivariant, but
-    # FastICA starts from the same w_init in a whitened space that is rotated by the change of
-    # channels, so it stops at a different point within its tolerance: hence ICA_RTOL, not
-    # bit equality. The IC order and signs change too, which F_inte_hat does not see.
+    # F' = F P D  ->  F_inte_hat' = F_inte_hat P D. The ICA optimum is equivariant; FastICA
+    # starts from the same w_init in a whitened space that the change of channels rotates,
+    # so run to a tight tolerance both fits reach the same optimum (measured: within 1.2e-6 N
+    # over 200 random cases). The IC order and signs change too, which F_inte_hat does not see.
     F_prio, F_cali, F_inte_hat = invariance_case
     D = np.exp(log_scale)
-    separator = ThesisSeparator(seed=0)
+    separator = ThesisSeparator(seed=0, **TIGHT)
     separator.fit(F_prio[:, permutation] * D, F_cali[:, permutation] * D)
     F_inte_hat_changed, _ = separator.transform(F_cali[:, permutation] * D)
     signal = np.abs(F_cali - F_cali.mean(axis=0)).max()
     np.testing.assert_allclose(
-        F_inte_hat_changed / D, F_inte_hat[:, permutation], rtol=0, atol=ICA_RTOL * signal
+        F_inte_hat_changed / D, F_inte_hat[:, permutation], rtol=0, atol=1e-5 * signal
     )
 
 
