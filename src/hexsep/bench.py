@@ -440,45 +440,27 @@ def measure_fit(F_prio: np.ndarray, F_cali: np.ndarray, seed: int, repeats: int)
             "median_ms": 1e3 * statistics.median(times), "min_ms": 1e3 * min(times)}
 
 
-def _sweep_worker(name: str, duration: float | None) -> float:
-    from hexsep.simulate import Simulate
+def _sweep_once(names: list[str], jobs: int, duration: float | None) -> float:
+    """Wall time [s] of ``hexsep.sweep.run_sweep`` over ``names`` with ``jobs`` workers."""
+    from hexsep.sweep import run_sweep
 
-    return Simulate(_load(name, duration), plots=False).summary["simulated_time"]
-
-
-def _sweep_once(names: list[str], jobs: int, duration: float | None) -> tuple[float, str]:
-    """Wall time [s] of running ``names`` with ``jobs`` workers, and which runner did it."""
-    try:
-        from hexsep.sweep import run_sweep
-    except ImportError:
-        run_sweep = None
-    if run_sweep is not None:
-        import inspect
-
-        extra = {k: False for k in ("plots", "report")
-                 if k in inspect.signature(run_sweep).parameters}
-        with tempfile.TemporaryDirectory() as out:
-            start = time.perf_counter()
-            records = run_sweep(names, out, jobs=jobs, force=True, duration=duration, **extra)
-            wall = time.perf_counter() - start
-        failed = [f"{r['name']}: {r['status']} {r.get('error', '')}" for r in records
-                  if r["status"] != "done"]
-        if failed:
-            raise RuntimeError(f"sweep runs did not complete: {failed}")
-        return wall, "hexsep.sweep.run_sweep"
-    from concurrent.futures import ProcessPoolExecutor
-
-    start = time.perf_counter()
-    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        list(pool.map(_sweep_worker, names, [duration] * len(names)))
-    return time.perf_counter() - start, "ProcessPoolExecutor(spawn) + Simulate"
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        records = run_sweep(names, out, jobs=jobs, force=True, duration=duration,
+                            plots=False, report=False)
+        wall = time.perf_counter() - start
+    failed = [f"{r['name']}: {r['status']} {r.get('error', '')}" for r in records
+              if r["status"] != "done"]
+    if failed:
+        raise RuntimeError(f"sweep runs did not complete: {failed}")
+    return wall
 
 
 def measure_sweep(names: list[str], duration: float | None) -> dict:
     """Throughput (runs per minute) of ``names`` with 1 and with 2 worker processes."""
-    one, runner = _sweep_once(names, 1, duration)
-    two, _ = _sweep_once(names, 2, duration)
-    return {"scenarios": names, "duration_s": duration, "runner": runner,
+    one = _sweep_once(names, 1, duration)
+    two = _sweep_once(names, 2, duration)
+    return {"scenarios": names, "duration_s": duration, "runner": "hexsep.sweep.run_sweep",
             "wall_1_worker_s": one, "wall_2_workers_s": two,
             "runs_per_min_1_worker": 60.0 * len(names) / one,
             "runs_per_min_2_workers": 60.0 * len(names) / two,

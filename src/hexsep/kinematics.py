@@ -1,10 +1,15 @@
-"""Frame conversions for the free body's state, as pure numpy functions.
+"""Frame conversions for the free body's state, as pure functions.
+
+The two called at the control rate (``rotation_from_quaternion``, ``rotation_vector``) do
+their arithmetic on Python floats: on 3-vectors numpy's per-call overhead would dominate.
 
 Drake's free-body state is x = [q_WB (w, x, y, z), p_WB, w_WB_W, v_WB_W]:
 quaternion, position, angular and translational velocity both expressed in W.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -13,11 +18,12 @@ GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2], Drake's default gravity fiel
 
 def rotation_from_quaternion(q: np.ndarray) -> np.ndarray:
     """R_WB (3x3) of the quaternion q = (w, x, y, z); q need not be normalised."""
-    w, x, y, z = q / np.sqrt(q @ q)
+    w, x, y, z = q.tolist()
+    n = 2.0 / (w * w + x * x + y * y + z * z)
     return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        [1 - n * (y * y + z * z), n * (x * y - w * z), n * (x * z + w * y)],
+        [n * (x * y + w * z), 1 - n * (x * x + z * z), n * (y * z - w * x)],
+        [n * (x * z - w * y), n * (y * z + w * x), 1 - n * (x * x + y * y)],
     ])
 
 
@@ -41,9 +47,12 @@ def tilt_angle(R: np.ndarray) -> float:
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
     """Axis * angle [rad] of R (the log map), angle in [0, pi)."""
-    cos_angle = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos_angle)
-    axis_sin = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-8:
-        return axis_sin
-    return axis_sin * (angle / np.sin(angle))
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    angle = math.acos(min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0))
+    scale = 0.5 if angle < 1e-8 else 0.5 * angle / math.sin(angle)
+    return np.array([scale * (r21 - r12), scale * (r02 - r20), scale * (r10 - r01)])
+
+
+def express_in_body(R_WB: np.ndarray, v_W: np.ndarray) -> np.ndarray:
+    """v_B = R_WB^T v_W for a stack of rotations (n, 3, 3) and vectors (n, 3)."""
+    return np.einsum("nji,nj->ni", R_WB, v_W)

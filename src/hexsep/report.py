@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from hexsep.results import read_series, write_text
+from hexsep.separation import unmix
 
 WIND_IC_MARGIN = 2.0
 """The chosen IC "is" the wind IC when its |corr| with the true wind is at least this many
@@ -38,7 +39,7 @@ def wind_ic_correlations(series: dict, W, mu) -> list[float] | None:
     if not calibration.any() or np.linalg.norm(direction) == 0:
         return None
     wind = F_aero @ (direction / np.linalg.norm(direction))
-    S = (np.asarray(series["F_obse"])[calibration] - np.asarray(mu)) @ np.asarray(W).T
+    S = unmix(np.asarray(series["F_obse"])[calibration], W, mu)
     return [float(abs(np.corrcoef(S[:, i], wind)[0, 1])) for i in range(S.shape[1])]
 
 
@@ -46,8 +47,7 @@ def chosen_ic_interaction_correlations(series: dict, W, mu, chosen_ic: int) -> l
     """|corr| of the chosen IC with each axis of the true interaction force, over calibration
     (0 for an axis where the force is constant)."""
     calibration = np.asarray(series["phase"]) == 1
-    F = np.asarray(series["F_obse"])[calibration]
-    S = (F - np.asarray(mu)) @ np.asarray(W)[chosen_ic]
+    S = unmix(np.asarray(series["F_obse"])[calibration], W, mu)[:, chosen_ic]
     F_inte = np.asarray(series["F_inte"])[calibration]
     return [float(abs(np.corrcoef(S, F_inte[:, k])[0, 1])) if np.ptp(F_inte[:, k]) > 0 else 0.0
             for k in range(3)]

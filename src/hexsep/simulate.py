@@ -10,7 +10,12 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from hexsep.diagram import ClosedLoop, MakeClosedLoop
-from hexsep.kinematics import rotation_from_quaternion, rpy_from_rotation, tilt_angle
+from hexsep.kinematics import (
+    express_in_body,
+    rotation_from_quaternion,
+    rpy_from_rotation,
+    tilt_angle,
+)
 from hexsep.metrics import separation_metrics
 from hexsep.offline import BASELINE, compare_methods
 from hexsep.results import write_series, write_summary, write_text
@@ -75,8 +80,8 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "F_obse": data["wrench_obse"][:, 3:].copy(),
         "tau_obse": data["wrench_obse"][:, :3].copy(),
         "F_inte": data["wrench_inte"][:, 3:].copy(),
-        "F_aero": np.einsum("nji,nj->ni", R_WB, data["F_aero_W"]),
-        "F_tether": np.einsum("nji,nj->ni", R_WB, data["F_tether_W"]),
+        "F_aero": express_in_body(R_WB, data["F_aero_W"]),
+        "F_tether": express_in_body(R_WB, data["F_tether_W"]),
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
         "rotor_speeds": data["rotor_speeds"].copy(),

@@ -319,5 +319,5 @@ def separate(
         raise SeparationError(
             f"F_obse must have shape (..., {W.shape[-1]}), got shape {F_obse.shape}"
         )
-    F_inte_hat = ((F_obse - mu) @ W.T) @ A_filt.T + (mu if offset is None else offset)
+    F_inte_hat = unmix(F_obse, W, mu) @ A_filt.T + (mu if offset is None else offset)
     return F_inte_hat, F_obse - F_inte_hat

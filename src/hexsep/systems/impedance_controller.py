@@ -7,7 +7,9 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import GRAVITY_W
+from hexsep.kinematics import GRAVITY_W, rotation_from_quaternion, rotation_vector
+
+_GX, _GY, _GZ = GRAVITY_W.tolist()
 
 
 def impedance_wrench(
@@ -16,12 +18,12 @@ def impedance_wrench(
     v_WD: np.ndarray,
     *,
     mass: float,
-    inertia: np.ndarray,
-    p_BE: np.ndarray,
-    K_p: np.ndarray,
-    D_p: np.ndarray,
-    K_R: np.ndarray,
-    D_R: np.ndarray,
+    inertia,
+    p_BE,
+    K_p,
+    D_p,
+    K_R,
+    D_R,
 ) -> np.ndarray:
     """Commanded wrench W_ctrl = (tau [N m], F [N]) in B for the plant state x.
 
@@ -33,22 +35,19 @@ def impedance_wrench(
         W_ctrl = (tau + p_BE x F_E_B, F_E_B + F_g_B).
 
     Evaluated on Python floats (it runs at the controller rate; numpy's per-call overhead
-    on 3-vectors would dominate), the quaternion normalised as in ``unpack_state``.
+    on 3-vectors would dominate). The gains and p_BE are 3-sequences (the controller passes
+    tuples of floats, arrays work too), ``inertia`` a 3x3 nested sequence or array.
     """
-    qw, qx, qy, qz, px, py, pz, wx, wy, wz, vx, vy, vz = x.tolist()
-    n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw, qx, qy, qz = qw * n, qx * n, qy * n, qz * n
-    # R_WB, row by row.
-    r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)
-    r10, r11, r12 = 2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)
-    r20, r21, r22 = 2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)
-    ex, ey, ez = p_BE.tolist()
+    R_WB = rotation_from_quaternion(x[0:4])
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_WB.tolist()
+    px, py, pz, wx, wy, wz, vx, vy, vz = x[4:13].tolist()
+    ex, ey, ez = p_BE
     # p_BE_W = R_WB p_BE; p_WE = p_WB + p_BE_W; v_WE = v_WB + w_W x p_BE_W.
     bx = r00 * ex + r01 * ey + r02 * ez
     by = r10 * ex + r11 * ey + r12 * ez
     bz = r20 * ex + r21 * ey + r22 * ez
-    kx, ky, kz = K_p.tolist()
-    dx, dy, dz = D_p.tolist()
+    kx, ky, kz = K_p
+    dx, dy, dz = D_p
     pdx, pdy, pdz = p_WD.tolist()
     vdx, vdy, vdz = v_WD.tolist()
     fx = kx * (pdx - px - bx) + dx * (vdx - vx - (wy * bz - wz * by))
@@ -61,22 +60,18 @@ def impedance_wrench(
     ox = r00 * wx + r10 * wy + r20 * wz
     oy = r01 * wx + r11 * wy + r21 * wz
     oz = r02 * wx + r12 * wy + r22 * wz
-    # log(R_BW): axis * angle, R_BW[i, j] = R_WB[j, i].
-    cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
-    angle = math.acos(cos_angle)
-    scale = 0.5 if angle < 1e-8 else 0.5 * angle / math.sin(angle)
-    lx, ly, lz = scale * (r12 - r21), scale * (r20 - r02), scale * (r01 - r10)
-    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia.tolist()
+    lx, ly, lz = rotation_vector(R_WB.T).tolist()  # log(R_BD) with R_WD = I
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia
     hx = i00 * ox + i01 * oy + i02 * oz
     hy = i10 * ox + i11 * oy + i12 * oz
     hz = i20 * ox + i21 * oy + i22 * oz
-    KRx, KRy, KRz = K_R.tolist()
-    DRx, DRy, DRz = D_R.tolist()
+    KRx, KRy, KRz = K_R
+    DRx, DRy, DRz = D_R
     tx = KRx * lx - DRx * ox + (oy * hz - oz * hy) + (ey * Fz - ez * Fy)
     ty = KRy * ly - DRy * oy + (oz * hx - ox * hz) + (ez * Fx - ex * Fz)
     tz = KRz * lz - DRz * oz + (ox * hy - oy * hx) + (ex * Fy - ey * Fx)
     # F_g_B = R_BW (-m g_W).
-    gx, gy, gz = (-mass * GRAVITY_W).tolist()
+    gx, gy, gz = -mass * _GX, -mass * _GY, -mass * _GZ
     return np.array([
         tx, ty, tz,
         Fx + r00 * gx + r10 * gy + r20 * gz,
@@ -130,14 +125,18 @@ class ImpedanceController(LeafSystem):
     ):
         super().__init__()
         self._M_inv = np.linalg.inv(M_model)
+        def floats(v):
+            return tuple(np.asarray(v, dtype=float).tolist())
+
+        # Converted once to tuples of floats: impedance_wrench runs every control step.
         self._gains = dict(
-            mass=mass,
-            inertia=np.asarray(inertia, dtype=float),
-            p_BE=np.asarray(p_BE, float),
-            K_p=np.asarray(stiffness_translation, float),
-            D_p=np.asarray(damping_translation, float),
-            K_R=np.asarray(stiffness_rotation, float),
-            D_R=np.asarray(damping_rotation, float),
+            mass=float(mass),
+            inertia=tuple(floats(row) for row in np.asarray(inertia, dtype=float)),
+            p_BE=floats(p_BE),
+            K_p=floats(stiffness_translation),
+            D_p=floats(damping_translation),
+            K_R=floats(stiffness_rotation),
+            D_R=floats(damping_rotation),
         )
         self._w_min = w_min
         self._w_max = w_max

@@ -5,23 +5,16 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.kinematics import GRAVITY_W
+from hexsep.kinematics import GRAVITY_W, rotation_from_quaternion
 from hexsep.systems._cache import DeclareArrayCache
 
 
 def body_twist(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(R_WB, w_B [rad/s], v_B [m/s]): the body-frame twist T = (w, v) of the free-body state.
 
-    R_WB from the quaternion x[0:4] (normalised), built from Python floats: this runs at
-    the observer rate, where numpy's per-call overhead would dominate.
+    R_WB from the quaternion x[0:4] (normalised).
     """
-    qw, qx, qy, qz = x[0:4].tolist()
-    n = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
-    R_WB = np.array([
-        [1 - n * (qy * qy + qz * qz), n * (qx * qy - qw * qz), n * (qx * qz + qw * qy)],
-        [n * (qx * qy + qw * qz), 1 - n * (qx * qx + qz * qz), n * (qy * qz - qw * qx)],
-        [n * (qx * qz - qw * qy), n * (qy * qz + qw * qx), 1 - n * (qx * qx + qy * qy)],
-    ])
+    R_WB = rotation_from_quaternion(x[0:4])
     R_BW = R_WB.T
     return R_WB, R_BW @ x[7:10], R_BW @ x[10:13]
 
