@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from hexsep import report
-from hexsep.offline import BASELINE, separation_windows
+from hexsep.offline import BASELINE, reseparate, separation_windows
 from hexsep.report import wind_ic_correlations
 from hexsep.scenario import LoadScenario
 from hexsep.separation import SEPARATION_METHODS, make_separator
@@ -169,3 +169,21 @@ def test_wind_45_without_friction_picks_the_wind_ic(frictionless_wind_45_run):
     """Table 4.1's case under the thesis's contact model: the wind IC is the chosen one."""
     assert frictionless_wind_45_run.summary["separation"]["fitted"]
     assert picks_the_wind_ic(frictionless_wind_45_run), wind_correlations(frictionless_wind_45_run)
+
+
+def test_in_loop_centred_method_uses_its_offset_and_equals_the_offline_refit():
+    """A method other than the thesis's in the loop: its own offset reaches F_inte_hat."""
+    run = Simulate(LoadScenario("wind_45", overrides=[
+        "{separation: {method: centred}}", "{duration: 40.0}"]), plots=False)
+    s, d = run.series, run.separator_state.diagnostics
+    assert run.summary["separation"]["method"] == "centred"
+    np.testing.assert_array_equal(d.offset, d.mu - run.separator_state.F_prio.mean(axis=0))
+    interaction = s["phase"] == 2
+    assert interaction.sum() > 50
+    offline = reseparate(s, "centred", seed=run.scenario.seed, hover_start=8.0,
+                         calibration_samples=len(run.separator_state.F_cali))
+    np.testing.assert_allclose(s["F_inte_hat"][interaction], offline[interaction],
+                               rtol=0, atol=1e-12)
+    # Equal up to rounding: the loop re-mixes one sample at a time, the refit all at once.
+    in_loop, refit = run.summary["metrics"]["rmse_separated"], run.summary["methods"]["centred"]
+    assert refit == {k: pytest.approx(v, rel=1e-12) for k, v in in_loop.items()}
