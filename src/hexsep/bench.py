@@ -622,6 +622,14 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] == "--":  # `hexsep bench -- --quick` passes the separator through
         argv = argv[1:]
     args = parser.parse_args(argv)
+    from hexsep.params import ConfigError
+    from hexsep.scenario import LoadScenario
+
+    try:  # refuse a bad scenario before timing anything (exit 2, as the other commands)
+        LoadScenario(args.scenario, overrides=list(args.set))
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats,
                         overrides=tuple(args.set), sweep=not args.no_sweep)
     args.out.parent.mkdir(parents=True, exist_ok=True)

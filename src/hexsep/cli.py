@@ -28,7 +28,7 @@ def _add_simulate(sub) -> None:
 
 def _simulate(args) -> int:
     from hexsep.scenario import LoadScenario
-    from hexsep.simulate import Simulate, SimulationDiverged
+    from hexsep.simulate import Simulate, SimulationDiverged, SimulationInterrupted
 
     overrides = list(args.set)
     if args.duration is not None:
@@ -52,6 +52,9 @@ def _simulate(args) -> int:
     except SimulationDiverged as e:
         print(f"error: {e}; partial results in {out}", file=sys.stderr)
         return 3
+    except SimulationInterrupted as e:
+        print(str(e), file=sys.stderr)
+        return 130
     s = result.summary
     print(f"wrote {len(result.files)} files under {out}:")
     for f in result.files:
@@ -87,7 +90,7 @@ def _sweep(args) -> int:
     from tqdm import tqdm
 
     from hexsep.scenario import ScenarioNames
-    from hexsep.sweep import describe, run_sweep
+    from hexsep.sweep import SweepInterrupted, describe, run_sweep
 
     names = args.scenarios or ScenarioNames()
     known = set(ScenarioNames())
@@ -97,15 +100,19 @@ def _sweep(args) -> int:
                           f"known: {', '.join(sorted(known))}")
     if args.scheduler and args.executor != "dask":
         raise ConfigError("--scheduler needs --executor dask")
-    with tqdm(total=len(names), unit="run", disable=args.quiet) as bar:
-        def finished(record):
-            bar.write(describe(record))
-            bar.update()
+    try:
+        with tqdm(total=len(names), unit="run", disable=args.quiet) as bar:
+            def finished(record):
+                bar.write(describe(record))
+                bar.update()
 
-        records = run_sweep(names, args.out, jobs=args.jobs, force=args.force,
-                            duration=args.duration, executor=args.executor,
-                            scheduler=args.scheduler, plots=not args.no_plots,
-                            on_record=finished)
+            records = run_sweep(names, args.out, jobs=args.jobs, force=args.force,
+                                duration=args.duration, executor=args.executor,
+                                scheduler=args.scheduler, plots=not args.no_plots,
+                                on_record=finished)
+    except SweepInterrupted as e:
+        print(str(e), file=sys.stderr)
+        return 130
     bad = [r for r in records if r["status"] in ("failed", "diverged")]
     print(f"wrote {args.out / 'REPORT.md'}; {len(records) - len(bad)} of {len(records)} "
           f"scenarios finished")
@@ -132,8 +139,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return {"simulate": _simulate, "sweep": _sweep}[args.command](args)
     except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as e:  # Ctrl-C outside the simulation loop or the sweep
+        print(str(e) or "interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -123,12 +123,25 @@ def ScenarioNames() -> list[str]:
 
 
 def _load_yaml(data: str | None, filename: str | None, defaults: Scenario, what: str) -> Scenario:
+    from hexsep.validation import check_yaml_document
+
+    if filename is not None:
+        try:
+            data = Path(filename).read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ConfigError(f"{what}: cannot be read: {e}") from None
+    check_yaml_document(data, Scenario, what)
     try:
-        if filename is not None:
-            return yaml_load_typed(schema=Scenario, filename=filename, defaults=defaults)
         return yaml_load_typed(schema=Scenario, data=data, defaults=defaults)
-    except RuntimeError as e:
-        raise ConfigError(f"{what}: {e}") from None
+    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
+        raise ConfigError(f"{what}: {' '.join(str(e).split())}") from None
+
+
+def SupportedContactApproximations() -> list[str]:
+    """The ``plant.discrete_contact_approximation`` values the installed Drake accepts."""
+    from hexsep.validation import supported_contact_approximations
+
+    return supported_contact_approximations()
 
 
 def LoadScenario(
@@ -169,7 +182,9 @@ def LoadScenario(
 def ValidateScenario(s: Scenario) -> None:
     """Raises ConfigError naming the first out-of-range field of ``s``."""
     from hexsep.allocation import allocation_inverse, hexarotor_allocation
+    from hexsep.validation import check_finite, check_runnable
 
+    check_finite(s)
     validate_hexarotor(s.hexarotor)
     validate_wall(s.wall)
     validate_wind(s.wind)
@@ -234,6 +249,7 @@ def ValidateScenario(s: Scenario) -> None:
         raise ConfigError(
             f"separation.method {sp.method!r} unknown; known: {', '.join(SEPARATION_METHODS)}"
         )
+    check_runnable(s)
 
 
 def DumpScenario(s: Scenario) -> str:

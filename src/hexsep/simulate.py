@@ -18,6 +18,7 @@ from hexsep.kinematics import (
 )
 from hexsep.metrics import separation_metrics
 from hexsep.offline import BASELINE, compare_methods
+from hexsep.params import ConfigError
 from hexsep.results import write_series, write_summary, write_text
 from hexsep.scenario import Scenario, ScenarioHash
 from hexsep.separation import SEPARATION_METHODS
@@ -36,6 +37,14 @@ class SimulationDiverged(RuntimeError):
         super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
         self.time = time
         self.reason = reason
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) stopped the run at ``time`` [s]; nothing was written."""
+
+    def __init__(self, time: float):
+        super().__init__(f"interrupted at t = {time:.3f} s")
+        self.time = time
 
 
 @dataclass
@@ -155,7 +164,10 @@ def Simulate(
         from pydrake.geometry import Meshcat
 
         meshcat = Meshcat()
-    loop = MakeClosedLoop(scenario, meshcat=meshcat)
+    try:
+        loop = MakeClosedLoop(scenario, meshcat=meshcat)
+    except (RuntimeError, ValueError) as e:  # Drake refusing the configuration is bad input
+        raise ConfigError(f"building the closed loop: {' '.join(str(e).split())}") from None
     simulator = Simulator(loop.diagram)
     simulator.set_target_realtime_rate(realtime_rate)
     context = simulator.get_mutable_context()
@@ -172,12 +184,19 @@ def Simulate(
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
     diverged = None
     wall_start = time.perf_counter()
-    simulator.Initialize()
+    try:
+        simulator.Initialize()
+    except RuntimeError as e:
+        if bar is not None:
+            bar.close()
+        raise ConfigError(f"initialising the simulator: {' '.join(str(e).split())}") from None
     try:
         while context.get_time() < end - 1e-9 and diverged is None:
             target = min(context.get_time() + CHECK_INTERVAL, end)
             try:
                 simulator.AdvanceTo(target)
+            except KeyboardInterrupt:
+                raise SimulationInterrupted(context.get_time()) from None
             except RuntimeError as e:
                 diverged = SimulationDiverged(context.get_time(), f"Drake stopped: {e}")
                 break

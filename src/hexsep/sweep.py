@@ -3,9 +3,14 @@
 Each scenario runs in its own process through :func:`run_scenario`, which never raises: a
 scenario that is misconfigured, fails or diverges comes back as a record with its error, and
 the sweep goes on with the others. Results go to ``<out>/<scenario>/`` (the files of
-``hexsep simulate`` plus the resolved ``scenario.yaml``). A scenario whose
-``summary.json`` carries the hash of the same resolved scenario is not run again unless
-``force``. At the end the sweep writes the figures and ``REPORT.md`` (:mod:`hexsep.report`).
+``hexsep simulate`` plus the resolved ``scenario.yaml``). A scenario whose complete
+``summary.json`` carries the same :func:`run_key` (resolved scenario, hexsep source, output
+flags) is not run again unless ``force``. At the end the sweep writes the figures and
+``REPORT.md`` (:mod:`hexsep.report`).
+
+Ctrl-C stops the local workers and raises :class:`SweepInterrupted`; finished runs keep
+their files and an unfinished one has no ``summary.json``. Local workers ignore SIGINT (the
+sweep handles it) and exit by themselves when the sweep process dies, even by SIGKILL.
 
 The Dask path (``executor="dask"``) submits the same function to a ``distributed``
 scheduler; the workers must see the output folder (a shared file system) and have hexsep
@@ -14,18 +19,95 @@ installed.
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import multiprocessing
+import os
+import signal
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from hexsep.results import write_text
+from hexsep.results import write_summary, write_text
 
 STATUSES = ("done", "skipped", "diverged", "failed")
 """Record status: ran and finished; finished earlier with the same hash; diverged; failed."""
+
+
+PARENT_POLL = 0.5
+"""[s] How often a local worker checks that the sweep process that started it is alive."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped the sweep; ``done`` of ``total`` scenarios had finished."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"interrupted: {done} of {total} scenarios done")
+        self.done = done
+        self.total = total
+
+
+@functools.lru_cache(maxsize=1)
+def source_hash() -> str:
+    """SHA-256 of hexsep's version and of every ``.py`` file of the installed package."""
+    import hexsep
+
+    digest = hashlib.sha256(hexsep.__version__.encode())
+    root = Path(hexsep.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def run_key(scenario_hash: str, *, plots: bool) -> str:
+    """The sweep's skip key: the resolved scenario, the package source, the output flags.
+
+    Two runs with equal keys write the same files; a change of any of the three (a
+    scenario field, any line of hexsep, ``--no-plots``) gives another key, so the run is
+    redone rather than reused.
+    """
+    text = json.dumps({"scenario": scenario_hash, "source": source_hash(), "plots": plots})
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def finished_key(run_dir: Path) -> str | None:
+    """The ``run_key`` of the complete run in ``run_dir``, None if it is not complete.
+
+    Complete means: ``summary.json`` (written last, atomically) parses, carries the key
+    the sweep added after the run, and every file it lists exists.
+    """
+    run_dir = Path(run_dir)
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(summary, dict) or not isinstance(summary.get("run_key"), str):
+        return None
+    files = summary.get("files")
+    if not isinstance(files, list) or not all(
+            isinstance(f, str) and (run_dir / f).is_file() for f in files):
+        return None
+    return summary["run_key"]
+
+
+def _watch_parent(parent: int) -> None:
+    """Ends this worker process when ``parent`` (the sweep) is gone, e.g. SIGKILLed."""
+    while True:
+        if os.getppid() != parent:
+            os._exit(1)
+        time.sleep(PARENT_POLL)
+
+
+def _worker_init(parent: int) -> None:
+    """Initialiser of a local worker: Ctrl-C is the sweep's to handle; die with the sweep."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                     name="hexsep-parent-watchdog").start()
 
 
 def previous_hash(run_dir: Path) -> str | None:
@@ -60,17 +142,24 @@ def run_scenario(
     record = {"name": name, "status": "failed", "out_dir": str(out), "wall_time": 0.0,
               "error": ""}
     start = time.perf_counter()
+    key = None
     try:
         scenario = LoadScenario(name, overrides=list(overrides))
-        digest = ScenarioHash(scenario)
-        if not force and previous_hash(out) == digest:
+        key = run_key(ScenarioHash(scenario), plots=plots)
+        if not force and finished_key(out) == key:
             record["status"] = "skipped"
         else:
+            # summary.json marks a finished run: remove it first, so a run stopped half-way
+            # (Ctrl-C, a killed worker) is never taken for a finished one.
+            (out / "summary.json").unlink(missing_ok=True)
             write_text(out / "scenario.yaml", DumpScenario(scenario))
             Simulate(scenario, out_dir=out, plots=plots)
             record["status"] = "done"
+            _add_key(out, key)
     except SimulationDiverged as e:
         record.update(status="diverged", error=str(e))
+        if key is not None and (out / "summary.json").is_file():
+            _add_key(out, key)
     except Exception as e:  # noqa: BLE001 - a sweep reports every failure and goes on
         record["error"] = f"{type(e).__name__}: {e}"
         record["traceback"] = traceback.format_exc()
@@ -81,15 +170,38 @@ def run_scenario(
     return record
 
 
+def _add_key(run_dir: Path, key: str) -> None:
+    """Adds the sweep's ``run_key`` to the run's summary.json (atomically rewritten)."""
+    path = Path(run_dir) / "summary.json"
+    summary = json.loads(path.read_text())
+    summary["run_key"] = key
+    write_summary(path, summary)
+
+
 def _local_futures(jobs: int, calls: list[tuple]) -> Iterable:
     # "spawn": a clean interpreter per worker, nothing inherited from the parent's Drake state.
     executor = ProcessPoolExecutor(max_workers=jobs,
-                                   mp_context=multiprocessing.get_context("spawn"))
-    with executor:
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+    try:
         futures = {executor.submit(run_scenario, *args, **kwargs): args[0]
                    for args, kwargs in calls}
         for future in as_completed(futures):
             yield futures[future], future
+    except BaseException:  # Ctrl-C or the consumer gone: stop the runs now, do not wait
+        _stop_workers(executor)
+        raise
+    executor.shutdown(wait=True)
+
+
+def _stop_workers(executor: ProcessPoolExecutor) -> None:
+    """Terminates the pool's worker processes and cancels what has not started."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple]) -> Iterable:
@@ -159,15 +271,19 @@ def run_sweep(
     futures = (_local_futures(jobs, calls) if executor == "local"
                else _dask_futures(scheduler, jobs, calls))
     records = {}
-    for name, future in futures:
-        try:
-            record = future.result()
-        except Exception as e:  # noqa: BLE001 - a lost worker fails its scenario only
-            record = {"name": name, "status": "failed", "out_dir": str(out_dir / name),
-                      "wall_time": 0.0, "error": f"worker lost: {type(e).__name__}: {e}"}
-        records[name] = record
-        if on_record is not None:
-            on_record(record)
+    try:
+        for name, future in futures:
+            try:
+                record = future.result()
+            except Exception as e:  # noqa: BLE001 - a lost worker fails its scenario only
+                record = {"name": name, "status": "failed", "out_dir": str(out_dir / name),
+                          "wall_time": 0.0, "error": f"worker lost: {type(e).__name__}: {e}"}
+            records[name] = record
+            if on_record is not None:
+                on_record(record)
+    except KeyboardInterrupt:
+        futures.close()  # stops the workers before the message is printed
+        raise SweepInterrupted(len(records), len(names)) from None
     ordered = [records[name] for name in names]
     if report:
         from hexsep.report import WriteReport

@@ -51,16 +51,33 @@ def pad_contact_stiffness(
     return 2 * modulus * (width - 2 * delta) ** 2 / thickness
 
 
+def largest_force_over_stiffness(*, width: float, thickness: float) -> float:
+    """Largest F_n / k [m] the pad reaches: its value at depth min(width, thickness) / 2.
+
+    F_n / k grows monotonically with the depth, so a K, F_0 mapping exists only when
+    F_0 / K is below this bound.
+    """
+    geometry = dict(modulus=1.0, width=width, thickness=thickness)
+    depth = min(width, thickness) / 2
+    return pad_contact_force(depth, **geometry) / pad_contact_stiffness(depth, **geometry)
+
+
 def HydroelasticFromKelvinVoigt(
     *, stiffness: float, damping: float, width: float, thickness: float, nominal_force: float
 ) -> tuple[float, float, float]:
     """(modulus E [Pa], Hunt-Crossley dissipation d [s/m], depth delta_0 [m]) matching K, B.
 
     The pad (face ``width``, ``thickness`` [m]) then has tangent stiffness K [N/m]
-    and damping B [N s/m] at the push force F_0 [N], reached at depth delta_0.
+    and damping B [N s/m] at the push force F_0 [N], reached at depth delta_0. Raises
+    ValueError when no depth inside the pad gives F_0 / K (K too soft for the pad).
     """
     geometry = dict(modulus=1.0, width=width, thickness=thickness)
     ratio = nominal_force / stiffness  # F_n / k at delta_0, independent of E
+    limit = largest_force_over_stiffness(width=width, thickness=thickness)
+    if not ratio < limit:
+        raise ValueError(
+            f"F_0 / K = {ratio:.4g} m is not below the pad's largest F_n / k = {limit:.4g} m: "
+            f"K must exceed {nominal_force / limit:.4g} N/m for F_0 = {nominal_force:g} N")
     lo, hi = 0.0, min(width, thickness) / 2  # F/k grows monotonically on this interval
     for _ in range(100):
         mid = 0.5 * (lo + hi)

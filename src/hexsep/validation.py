@@ -1,0 +1,298 @@
+"""Checks that refuse a scenario before anything is built, one ConfigError line each.
+
+Two kinds, both called by :mod:`hexsep.scenario`:
+
+- :func:`check_yaml_document`: a YAML document (a scenario file or a ``--set`` snippet)
+  parsed with Drake's own loader and walked against the ``Scenario`` schema, so a value of
+  the wrong type is refused naming its field (``wind.angle_deg must be a number, got
+  'abc'``) instead of ending in a ValueError or AssertionError inside the loader.
+- :func:`check_runnable`: values that pass the per-field range checks but cannot run: a NaN
+  or inf in any float field, a plant configuration the installed Drake does not accept,
+  rotor speed limits that cannot hold hover, a tip that starts inside the wall, a control
+  period that is not a whole number of plant steps, a seed FastICA refuses, and a wall whose
+  Kelvin-Voigt mapping the tip pad cannot reach.
+
+Every message names the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import collections.abc
+import dataclasses
+import math
+import types
+import typing
+
+import numpy as np
+
+from hexsep.params import ConfigError
+
+SEED_MAX = 2**32 - 1
+"""Largest seed: FastICA's ``random_state`` goes to ``numpy.random.RandomState``, which
+takes integers in [0, 2**32 - 1]."""
+
+
+# YAML against the schema -----------------------------------------------------------------
+def _schema_fields(schema) -> dict[str, object] | None:
+    """{field name: type} of a dataclass or a Drake config struct (``__fields__``), or None."""
+    if dataclasses.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints.get(f.name, f.type) for f in dataclasses.fields(schema)}
+    fields = getattr(schema, "__fields__", None)
+    if isinstance(fields, tuple) and all(hasattr(f, "name") for f in fields):
+        return {f.name: f.type for f in fields}
+    return None
+
+
+def _describe(kind) -> str:
+    if kind is float:
+        return "a number"
+    if kind is int:
+        return "an integer"
+    if kind is bool:
+        return "true or false"
+    if kind is str:
+        return "a string"
+    origin = typing.get_origin(kind)
+    if origin in (list, collections.abc.Sequence):
+        (item,) = typing.get_args(kind) or (object,)
+        return f"a list of {_describe(item).removeprefix('a ').removeprefix('an ')}s"
+    if _schema_fields(kind) is not None:
+        return "a mapping of fields"
+    return str(kind)
+
+
+def _scalar_ok(value, kind) -> bool:
+    """Whether Drake's yaml_load_typed converts ``value`` into ``kind`` (its own rules)."""
+    if type(value) is kind:
+        return True
+    if kind is float and type(value) is int:
+        return True
+    if kind is int and type(value) is float:
+        return value.is_integer()
+    if kind in (float, int) and type(value) is str:
+        try:
+            kind(value)
+        except ValueError:
+            return False
+        return True
+    if kind is bool and type(value) is str:
+        return value in ("true", "false")
+    return False
+
+
+def _check_value(value, kind, path: str, what: str) -> None:
+    fields = _schema_fields(kind)
+    if fields is not None:
+        if not isinstance(value, collections.abc.Mapping):
+            raise ConfigError(f"{what}: {path or 'the document'} must be a mapping of fields "
+                              f"like '{{wind: {{angle_deg: 30}}}}', got {value!r}")
+        for key, item in value.items():
+            name = f"{path}.{key}" if path else str(key)
+            if key not in fields:
+                raise ConfigError(f"{what}: unknown key {name!r}; allowed here: "
+                                  f"{', '.join(fields)}")
+            _check_value(item, fields[key], name, what)
+        return
+    origin = typing.get_origin(kind)
+    if origin in (list, collections.abc.Sequence):
+        if not isinstance(value, list):
+            raise ConfigError(f"{what}: {path} must be {_describe(kind)}, got {value!r}")
+        (item_kind,) = typing.get_args(kind) or (object,)
+        for i, item in enumerate(value):
+            _check_value(item, item_kind, f"{path}[{i}]", what)
+        return
+    if origin in (typing.Union, types.UnionType) or kind is object:
+        return  # not in the Scenario schema today; Drake's loader judges it
+    if not _scalar_ok(value, kind):
+        raise ConfigError(f"{what}: {path} must be {_describe(kind)}, got {value!r}")
+
+
+def check_yaml_document(text: str, schema, what: str) -> None:
+    """Raises ConfigError (one line) if ``text`` is not YAML or does not fit ``schema``.
+
+    ``text`` is parsed with Drake's loader (``yaml_load_data``, the one ``yaml_load_typed``
+    uses); ``what`` ("override '...'", "scenario file F") starts the message.
+    """
+    import yaml
+    from pydrake.common.yaml import yaml_load_data
+
+    try:
+        data = yaml_load_data(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise ConfigError(f"{what}: not valid YAML{where}: {problem}; write a mapping like "
+                          "'{wind: {angle_deg: 30}}'") from None
+    if data is None:
+        raise ConfigError(f"{what}: empty; write a mapping like '{{wind: {{angle_deg: 30}}}}'")
+    _check_value(data, schema, "", what)
+
+
+# Values that cannot run ----------------------------------------------------------------------
+def non_finite_fields(obj, prefix: str = "") -> list[tuple[str, float]]:
+    """(dotted field name, value) of every NaN or inf float in ``obj`` and its sub-configs."""
+    fields = _schema_fields(type(obj))
+    if fields is None:
+        return []
+    found = []
+    for name in fields:
+        value = getattr(obj, name)
+        path = f"{prefix}{name}"
+        if isinstance(value, float) and not math.isfinite(value):
+            found.append((path, value))
+        elif isinstance(value, list):
+            found.extend((f"{path}[{i}]", v) for i, v in enumerate(value)
+                         if isinstance(v, float) and not math.isfinite(v))
+        elif _schema_fields(type(value)) is not None:
+            found.extend(non_finite_fields(value, f"{path}."))
+    return found
+
+
+def check_finite(scenario) -> None:
+    """Raises ConfigError naming the first float field of ``scenario`` that is NaN or inf."""
+    bad = non_finite_fields(scenario)
+    if bad:
+        name, value = bad[0]
+        raise ConfigError(f"{name} must be a finite number, got {value}")
+
+
+def supported_contact_approximations() -> list[str]:
+    """The ``discrete_contact_approximation`` strings the installed Drake accepts.
+
+    Read from Drake's ``DiscreteContactApproximation`` enum (kTamsi -> "tamsi", ...), so a
+    Drake that drops one also drops it here.
+    """
+    from pydrake.multibody.plant import DiscreteContactApproximation
+
+    names = []
+    for member in DiscreteContactApproximation.__members__:
+        camel = member.removeprefix("k")
+        names.append("".join("_" + c.lower() if c.isupper() and i else c.lower()
+                             for i, c in enumerate(camel)))
+    return names
+
+
+def _documented_strings(config_type) -> dict[str, list[str]]:
+    """{field: valid strings} of a Drake config struct, read from its fields' docstrings."""
+    import re
+
+    found = {}
+    for name in _schema_fields(config_type) or {}:
+        doc = getattr(getattr(config_type, name, None), "__doc__", None) or ""
+        _, _, tail = doc.partition("Valid strings are:")
+        if tail:
+            found[name] = re.findall(r'-\s*"([^"]*)"', tail.split("\n\n")[0])
+    return {name: values for name, values in found.items() if values}
+
+
+def check_plant_config(config, prefix: str = "plant") -> None:
+    """Raises ConfigError if the installed Drake refuses the MultibodyPlantConfig ``config``.
+
+    The contact approximation is checked against :func:`supported_contact_approximations`;
+    the whole config is then applied to a throwaway plant, so any other value Drake refuses
+    is refused here, before the closed loop is built.
+    """
+    from pydrake.multibody.plant import ApplyMultibodyPlantConfig, MultibodyPlant
+
+    approximation = config.discrete_contact_approximation
+    allowed = supported_contact_approximations()
+    if approximation and approximation not in allowed:
+        raise ConfigError(f"{prefix}.discrete_contact_approximation {approximation!r} is not "
+                          f"supported by the installed Drake; allowed: {', '.join(allowed)}")
+    for name, allowed in _documented_strings(type(config)).items():
+        value = getattr(config, name)
+        if name != "discrete_contact_approximation" and value not in allowed:
+            raise ConfigError(f"{prefix}.{name} {value!r} is not accepted by Drake; allowed: "
+                              f"{', '.join(allowed)}")
+    try:
+        ApplyMultibodyPlantConfig(config, MultibodyPlant(config.time_step))
+    except RuntimeError as e:
+        raise ConfigError(f"{prefix}: Drake refuses this plant configuration: "
+                          f"{' '.join(str(e).split())}") from None
+
+
+def check_hover_feasible(hexarotor, prefix: str = "hexarotor") -> None:
+    """Raises ConfigError if the rotor speed limits exclude the hover speeds."""
+    from hexsep.systems.hexarotor import hover_rotor_speeds
+
+    speeds = np.abs(hover_rotor_speeds(hexarotor))
+    high, low = float(speeds.max()), float(speeds.min())
+    if hexarotor.rotor_speed_max <= high:
+        raise ConfigError(
+            f"{prefix}.rotor_speed_max {hexarotor.rotor_speed_max:g} rad/s is below the hover "
+            f"speed {high:.1f} rad/s: the rotors cannot hold the {hexarotor.mass:g} kg body "
+            f"up; allowed: > {high:.1f} rad/s")
+    if hexarotor.rotor_speed_min >= low:
+        raise ConfigError(
+            f"{prefix}.rotor_speed_min {hexarotor.rotor_speed_min:g} rad/s is above the hover "
+            f"speed {low:.1f} rad/s: the body cannot hover; allowed: < {low:.1f} rad/s")
+
+
+def check_tip_outside_wall(hexarotor, wall) -> None:
+    """Raises ConfigError if the tip E starts inside the wall (the body starts at the origin)."""
+    tip_y = float(hexarotor.p_BE[1])
+    if not wall.position_y > tip_y:
+        raise ConfigError(
+            f"wall.position_y {wall.position_y:g} m puts the tip inside the wall at the start "
+            f"(the body starts at the origin, the tip at y = {tip_y:g} m); allowed: > "
+            f"{tip_y:g} m")
+
+
+def check_whole_steps(period: float, time_step: float) -> None:
+    """Raises ConfigError unless the controller period is a whole number of plant steps."""
+    ratio = period / time_step
+    steps = round(ratio)
+    if steps < 1 or abs(ratio - steps) > 1e-9 * max(ratio, 1.0):
+        nearest = max(steps, 1) * time_step
+        raise ConfigError(
+            f"controller.period {period:g} s is not a whole multiple of plant.time_step "
+            f"{time_step:g} s ({ratio:.4g} steps); allowed: k * {time_step:g} s for an integer "
+            f"k >= 1, e.g. {nearest:g} s")
+
+
+def check_seed(seed: int) -> None:
+    """Raises ConfigError unless FastICA (numpy's RandomState) and Philox accept ``seed``."""
+    ok = isinstance(seed, int) and 0 <= seed <= SEED_MAX
+    if ok:
+        try:
+            np.random.RandomState(seed)
+            np.random.Philox(key=seed)
+        except (ValueError, TypeError, OverflowError):
+            ok = False
+    if not ok:
+        raise ConfigError(f"seed must be an integer in [0, {SEED_MAX}] (FastICA's "
+                          f"random_state), got {seed!r}")
+
+
+def check_wall_mapping(wall, hexarotor, prefix: str = "wall") -> None:
+    """Raises ConfigError if the pad cannot reach the tangent stiffness K at the nominal push.
+
+    The mapping (``systems/wall.py``) needs the depth delta_0 where F_n / k = F_0 / K; on the
+    pad (delta up to half its thickness or width) F_n / k is at most its value at that bound,
+    so K must be at least F_0 divided by it.
+    """
+    from hexsep.systems.wall import largest_force_over_stiffness
+
+    limit = largest_force_over_stiffness(width=hexarotor.tip_pad_width,
+                                         thickness=hexarotor.tip_pad_thickness)
+    if wall.nominal_force / wall.stiffness >= limit:
+        k_min = wall.nominal_force / limit
+        raise ConfigError(
+            f"{prefix}.stiffness {wall.stiffness:g} N/m is too soft for the tip pad "
+            f"({hexarotor.tip_pad_width * 100:g} cm wide, "
+            f"{hexarotor.tip_pad_thickness * 100:g} cm thick): it cannot reach the push "
+            f"{prefix}.nominal_force {wall.nominal_force:g} N with that tangent stiffness "
+            f"inside its depth; allowed: > {k_min:.1f} N/m for this push (or a lower "
+            f"nominal_force, a thicker pad)")
+
+
+def check_runnable(scenario) -> None:
+    """Raises ConfigError for the first value of ``scenario`` that cannot run (see module)."""
+    check_seed(scenario.seed)
+    check_plant_config(scenario.plant)
+    check_whole_steps(scenario.controller.period, scenario.plant.time_step)
+    check_hover_feasible(scenario.hexarotor)
+    check_tip_outside_wall(scenario.hexarotor, scenario.wall)
+    check_wall_mapping(scenario.wall, scenario.hexarotor)
