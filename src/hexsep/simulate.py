@@ -177,26 +177,23 @@ def Simulate(
     if record is not None:
         loop.visualizers[0].StartRecording(False)
     bar = None
-    if progress:
-        from tqdm import tqdm
+    try:
+        if progress:
+            from tqdm import tqdm
 
-        bar = tqdm(total=round(end, 3), unit="sim s", desc=scenario.name,
-                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
-    diverged = None
-    wall_start = time.perf_counter()
-    try:
-        simulator.Initialize()
-    except RuntimeError as e:
-        if bar is not None:
-            bar.close()
-        raise ConfigError(f"initialising the simulator: {' '.join(str(e).split())}") from None
-    try:
+            bar = tqdm(total=round(end, 3), unit="sim s", desc=scenario.name, bar_format=(
+                "{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]"))
+        diverged = None
+        wall_start = time.perf_counter()
+        try:
+            simulator.Initialize()
+        except RuntimeError as e:
+            raise ConfigError(
+                f"initialising the simulator: {' '.join(str(e).split())}") from None
         while context.get_time() < end - 1e-9 and diverged is None:
             target = min(context.get_time() + CHECK_INTERVAL, end)
             try:
                 simulator.AdvanceTo(target)
-            except KeyboardInterrupt:
-                raise SimulationInterrupted(context.get_time()) from None
             except RuntimeError as e:
                 diverged = SimulationDiverged(context.get_time(), f"Drake stopped: {e}")
                 break
@@ -205,6 +202,8 @@ def Simulate(
                 diverged = SimulationDiverged(context.get_time(), reason)
             if bar is not None:
                 bar.update(target - bar.n)
+    except KeyboardInterrupt:
+        raise SimulationInterrupted(context.get_time()) from None
     finally:
         if bar is not None:
             bar.close()

@@ -1,0 +1,309 @@
+"""Every bad input refused before anything is built, interruptions handled (docs/reliability.md).
+
+The bad-input cases go through the command line as a user types them: exit code 2, one line
+on stderr naming the field, the value and what is allowed, and no closed loop built (the
+builder is replaced by one that fails the test). The limits they name are checked against
+hand computations or against Drake and numpy themselves. The interruption cases run
+``hexsep`` in a subprocess and send it the signals a terminal would.
+"""
+
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hexsep.simulate
+from hexsep.cli import main
+from hexsep.params import ConfigError
+from hexsep.scenario import LoadScenario, SupportedContactApproximations
+from hexsep.systems.wall import HydroelasticFromKelvinVoigt
+
+HEXSEP = [sys.executable, "-m", "hexsep.cli"]
+
+# Hover of the default hexarotor, by hand: six rotors tilted 45 deg, each lifting
+# k_f w^2 cos 45 deg, carry m g.
+HOVER_SPEED = math.sqrt(2.5 * 9.81 / (6 * 1.0e-5 * math.cos(math.radians(45.0))))
+# The softest wall the default pad maps (systems/wall.py): F_n / k is largest at the depth
+# d = t / 2 = 1 cm of the 4 cm x 2 cm pad, (w^3 - (w - 2d)^3) / (6 (w - 2d)^2) = 7/300 m.
+SOFTEST_WALL = 5.0 / (7.0 / 300.0)
+
+
+@pytest.fixture
+def nothing_built(monkeypatch):
+    """Fails the test if a closed loop is built."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a closed loop was built for bad input")
+
+    monkeypatch.setattr(hexsep.simulate, "MakeClosedLoop", refuse)
+
+
+def simulate(tmp_path, *args):
+    return main(["simulate", "--out", str(tmp_path / "out"), "--quiet", "--no-record",
+                 "--no-plots", "--duration", "0.2", *args])
+
+
+def one_error_line(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("error: ") and "Traceback" not in err
+    return lines[0]
+
+
+@pytest.mark.parametrize("override, expected", [
+    # YAML of the wrong type or that does not parse
+    ("{wind: {angle_deg: abc}}", ["wind.angle_deg", "'abc'", "must be a number"]),
+    ("[1,2", ["not valid YAML", "line 1, column 5"]),
+    ("[1, 2]", ["must be a mapping", "[1, 2]"]),
+    ("{wind: 3}", ["wind must be a mapping", "got 3"]),
+    ("{hexarotor: {inertia: 3}}", ["hexarotor.inertia", "list of numbers", "got 3"]),
+    ("{hexarotor: {inertia: [0.05, x, 0.09]}}", ["hexarotor.inertia[1]", "'x'"]),
+    ("{wind: {enabled: 1}}", ["wind.enabled", "true or false", "got 1"]),
+    ("{seed: 1.5}", ["seed", "an integer", "1.5"]),
+    ("", ["empty"]),
+    ("{wind: {speed: 3}}", ["unknown key 'wind.speed'", "angle_deg"]),
+    # NaN or inf in any float field
+    ("{trajectory: {hover_height: .nan}}", ["trajectory.hover_height", "finite", "nan"]),
+    ("{plant: {penetration_allowance: .inf}}", ["plant.penetration_allowance", "inf"]),
+    ("{tether: {anchor: [.nan, 2.0, 0.0]}}", ["tether.anchor[0]", "finite"]),
+    ("{separation: {scheduled_time: -.inf}}", ["separation.scheduled_time", "-inf"]),
+    # a plant configuration the installed Drake does not accept
+    ("{plant: {discrete_contact_approximation: bogus}}",
+     ["plant.discrete_contact_approximation", "'bogus'", "allowed:", "lagged"]),
+    ("{plant: {contact_model: springs}}", ["plant.contact_model", "'springs'", "hydroelastic"]),
+    # infeasible or inconsistent values
+    ("{hexarotor: {rotor_speed_max: 500.0}}",
+     ["hexarotor.rotor_speed_max", "500", f"hover speed {HOVER_SPEED:.1f}",
+      f"> {HOVER_SPEED:.1f}"]),
+    ("{hexarotor: {rotor_speed_min: 800.0}}", ["hexarotor.rotor_speed_min", "800",
+                                               f"< {HOVER_SPEED:.1f}"]),
+    ("{wall: {position_y: 0.3}}", ["wall.position_y", "0.3", "inside the wall", "> 0.5 m"]),
+    ("{controller: {period: 0.003}}",
+     ["controller.period", "0.003", "plant.time_step 0.002", "whole multiple"]),
+    ("{seed: -1}", ["seed", "-1", "[0, 4294967295]"]),
+    ("{seed: 4294967296}", ["seed", "4294967296", "[0, 4294967295]"]),
+    ("{wall: {stiffness: 200.0}}",
+     ["wall.stiffness", "200", "too soft", f"> {SOFTEST_WALL:.1f} N/m"]),
+])
+def test_bad_override_exits_2_with_one_line_before_building(
+        tmp_path, capsys, nothing_built, override, expected):
+    assert simulate(tmp_path, "--set", override) == 2
+    line = one_error_line(capsys)
+    for text in expected:
+        assert text in line, line
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("wind: {angle_deg: [1, 2\n", ["not valid YAML", "line 2"]),
+    ("wind:\n  angle_deg: north\n", ["wind.angle_deg", "'north'"]),
+    ("- 1\n- 2\n", ["must be a mapping"]),
+])
+def test_bad_scenario_file_exits_2_naming_it(tmp_path, capsys, nothing_built, text, expected):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    assert simulate(tmp_path, "--scenario-file", str(path)) == 2
+    line = one_error_line(capsys)
+    assert str(path) in line
+    for part in expected:
+        assert part in line, line
+
+
+def test_bench_refuses_an_unknown_scenario(capsys):
+    assert main(["bench", "--scenario", "nope", "--quick", "--no-sweep"]) == 2
+    line = one_error_line(capsys)
+    assert "unknown scenario 'nope'" in line and "wind_45" in line
+
+
+def test_a_drake_error_while_building_is_a_configuration_error(tmp_path, capsys, monkeypatch):
+    def drake_refuses(*args, **kwargs):
+        raise RuntimeError("SceneGraph: a geometry with an invalid\nhydroelastic modulus")
+
+    monkeypatch.setattr(hexsep.simulate, "MakeClosedLoop", drake_refuses)
+    assert simulate(tmp_path) == 2  # not 3: nothing diverged, the input was refused
+    line = one_error_line(capsys)
+    assert "building the closed loop" in line and "invalid hydroelastic modulus" in line
+
+
+# The limits named in the messages, against hand computations and the libraries ----------
+def test_rotor_speed_limit_is_the_hand_computed_hover_speed():
+    LoadScenario("wind_45", overrides=[f"{{hexarotor: {{rotor_speed_max: {HOVER_SPEED + 1}}}}}"])
+    with pytest.raises(ConfigError, match="rotor_speed_max"):
+        LoadScenario("wind_45",
+                     overrides=[f"{{hexarotor: {{rotor_speed_max: {HOVER_SPEED - 1}}}}}"])
+
+
+def test_softest_wall_is_the_hand_computed_bound():
+    pad = dict(damping=123.0, width=0.04, thickness=0.02, nominal_force=5.0)
+    _, _, depth = HydroelasticFromKelvinVoigt(stiffness=SOFTEST_WALL * 1.001, **pad)
+    assert 0.0099 < depth < 0.01  # reachable, just inside the half thickness
+    with pytest.raises(ValueError, match="K must exceed 214.3"):
+        HydroelasticFromKelvinVoigt(stiffness=SOFTEST_WALL * 0.999, **pad)
+    LoadScenario("wind_45", overrides=[f"{{wall: {{stiffness: {SOFTEST_WALL * 1.001}}}}}"])
+    with pytest.raises(ConfigError, match="wall.stiffness"):
+        LoadScenario("wind_45", overrides=[f"{{wall: {{stiffness: {SOFTEST_WALL * 0.999}}}}}"])
+
+
+def test_seed_limits_are_numpys():
+    with pytest.raises(ValueError):
+        np.random.RandomState(-1)
+    with pytest.raises(ValueError):
+        np.random.RandomState(2**32)
+    np.random.RandomState(2**32 - 1)
+    assert LoadScenario("wind_45", overrides=[f"{{seed: {2**32 - 1}}}"]).seed == 2**32 - 1
+
+
+def test_period_must_be_whole_plant_steps():
+    ok = LoadScenario("wind_45", overrides=["{controller: {period: 0.006}}"])  # 3 steps
+    assert ok.controller.period == 0.006
+    LoadScenario("wind_45", overrides=["{plant: {time_step: 0.001}, controller: {period: 0.002}}"])
+    for bad in ["{controller: {period: 0.001}}", "{controller: {period: 0.005}}"]:
+        with pytest.raises(ConfigError, match="controller.period"):
+            LoadScenario("wind_45", overrides=[bad])
+
+
+def test_supported_approximations_are_those_drake_applies():
+    from pydrake.multibody.plant import (
+        ApplyMultibodyPlantConfig,
+        MultibodyPlant,
+        MultibodyPlantConfig,
+    )
+
+    names = SupportedContactApproximations()
+    assert "lagged" in names and "sap" in names
+    for name in names:  # Drake itself accepts every listed name ...
+        config = MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation=name)
+        ApplyMultibodyPlantConfig(config, MultibodyPlant(0.002))
+        override = f"{{plant: {{discrete_contact_approximation: {name}}}}}"
+        assert LoadScenario("wind_45", overrides=[override]).plant.time_step == 0.002
+    with pytest.raises(RuntimeError):  # ... and refuses the name hexsep refuses
+        ApplyMultibodyPlantConfig(
+            MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="bogus"),
+            MultibodyPlant(0.002))
+
+
+def test_tip_limit_is_the_rod_length():
+    LoadScenario("wind_45", overrides=["{wall: {position_y: 0.51}}"])
+    with pytest.raises(ConfigError, match="wall.position_y"):
+        LoadScenario("wind_45", overrides=["{wall: {position_y: 0.5}}"])
+    with pytest.raises(ConfigError, match="wall.position_y"):
+        LoadScenario("wind_45",
+                     overrides=["{hexarotor: {rod_length: 0.8}, wall: {position_y: 0.7}}"])
+
+
+# Interruptions -------------------------------------------------------------------------------
+SHORT = ("duration: 20.0\n"
+         "trajectory: {takeoff_duration: 3.0, hover_duration: 4.0, approach_duration: 2.0,\n"
+         "             sinus1_duration: 3.0, sinus2_duration: 4.0, square_duration: 4.0}\n"
+         "separation: {calibration_duration: 3.0}\n")
+
+
+@pytest.fixture
+def short_scenarios(tmp_path):
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    for name in ("a", "b", "c"):
+        (folder / f"{name}.yaml").write_text(f"seed: {ord(name)}\n" + SHORT)
+    return folder
+
+
+def _start(args, env=None, **kwargs):
+    return subprocess.Popen([*HEXSEP, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, **(env or {})}, start_new_session=True,
+                            text=True, **kwargs)
+
+
+def _read_until(stream, text: str, limit: float = 120.0) -> str:
+    """Reads ``stream`` until regex ``text`` matches (a guard, not a timing: fails after
+    ``limit`` seconds)."""
+    seen, start = "", time.monotonic()
+    while not re.search(text, seen):
+        chunk = os.read(stream.fileno(), 4096).decode(errors="replace")
+        assert chunk and time.monotonic() - start < limit, seen
+        seen += chunk
+    return seen
+
+
+def test_ctrl_c_in_simulate_prints_one_line_and_exits_130(tmp_path):
+    process = _start(["simulate", "--duration", "60", "--no-record", "--no-plots",
+                      "--out", str(tmp_path / "run")])
+    _read_until(process.stderr, r" [1-9]\.\d/60\.0 sim s")  # the bar: past 1 simulated s
+    os.killpg(process.pid, signal.SIGINT)  # Ctrl-C signals the terminal's process group
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("interrupted at t = ") and last.endswith(" s")
+    assert 1.0 <= float(last.split("=")[1].split()[0]) < 60.0
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _all_gone(pids: list[int], limit: float = 10.0) -> bool:
+    """Whether every process in ``pids`` has exited within ``limit`` seconds."""
+    deadline = time.monotonic() + limit
+    while any(_alive(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return not any(_alive(pid) for pid in pids)
+
+
+def test_ctrl_c_in_sweep_keeps_finished_runs_and_the_rerun_finishes(tmp_path, short_scenarios):
+    env = {"HEXSEP_SCENARIOS": str(short_scenarios)}
+    out = tmp_path / "sweep"
+    process = _start(["sweep", "--jobs", "1", "--no-plots", "--quiet", "--out", str(out)], env)
+    _read_until(process.stdout, ": done in")  # one scenario finished, the next one running
+    workers = _children(process.pid)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err  # neither the sweep's nor a worker's
+    assert err.strip().splitlines()[-1] == "interrupted: 1 of 3 scenarios done"
+    assert _all_gone(workers)
+    finished = [d for d in out.iterdir() if (d / "summary.json").is_file()]
+    assert len(finished) == 1
+    assert json.loads((finished[0] / "summary.json").read_text())["run_key"]
+    # The rerun reuses the finished run and runs the two others (the unfinished one included).
+    rerun = subprocess.run([*HEXSEP, "sweep", "--jobs", "2", "--no-plots", "--quiet",
+                            "--out", str(out)], env={**os.environ, **env}, capture_output=True,
+                           text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{finished[0].name}: skipped" in rerun.stdout
+    assert rerun.stdout.count(": done in") == 2
+
+
+def test_sigkilled_sweep_leaves_no_worker_behind(tmp_path, short_scenarios):
+    process = _start(["sweep", "--jobs", "2", "--no-plots", "--quiet", "--duration", "20",
+                      "--out", str(tmp_path / "sweep")],
+                     {"HEXSEP_SCENARIOS": str(short_scenarios)})
+    start = time.monotonic()
+    while len(_children(process.pid)) < 3 and time.monotonic() - start < 60:  # 2 + tracker
+        time.sleep(0.1)
+    workers = _children(process.pid)
+    assert len(workers) >= 2
+    process.kill()
+    process.communicate(timeout=30)
+    _all_gone(workers)  # a few seconds at most: the watchdog polls every 0.5 s
+    alive = [pid for pid in workers if _alive(pid)]
+    for pid in alive:  # do not leave them to the next test
+        os.kill(pid, signal.SIGKILL)
+    assert alive == []
