@@ -23,7 +23,7 @@ import pytest
 import hexsep.simulate
 from hexsep.cli import main
 from hexsep.params import ConfigError
-from hexsep.scenario import LoadScenario, SupportedContactApproximations
+from hexsep.scenario import LoadScenario
 from hexsep.systems.wall import HydroelasticFromKelvinVoigt
 
 HEXSEP = [sys.executable, "-m", "hexsep.cli"]
@@ -177,6 +177,8 @@ def test_supported_approximations_are_those_drake_applies():
         MultibodyPlantConfig,
     )
 
+    from hexsep.scenario import SupportedContactApproximations
+
     names = SupportedContactApproximations()
     assert "lagged" in names and "sap" in names
     for name in names:  # Drake itself accepts every listed name ...
@@ -307,3 +309,60 @@ def test_sigkilled_sweep_leaves_no_worker_behind(tmp_path, short_scenarios):
     for pid in alive:  # do not leave them to the next test
         os.kill(pid, signal.SIGKILL)
     assert alive == []
+
+
+# The sweep's skip key ------------------------------------------------------------------------
+def test_sweep_skips_only_a_complete_run_of_the_same_scenario_code_and_flags(
+        tmp_path, short_scenarios, monkeypatch):
+    import hexsep.sweep as sweep
+
+    monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
+    out = tmp_path / "sweep"
+    quick = ("{duration: 3.0}",)
+
+    def status(**kwargs):
+        return sweep.run_scenario("a", out, overrides=quick, **{"plots": False, **kwargs})["status"]
+
+    assert status() == "done"
+    assert status() == "skipped"
+    assert status(plots=True) == "done"  # --no-plots changes the files: not the same run
+    assert status(plots=True) == "skipped"
+    summary_path = out / "a" / "summary.json"
+    # A run made by older hexsep code (another source hash) is rerun.
+    monkeypatch.setattr(sweep, "source_hash", lambda: "0" * 64)
+    assert status(plots=True) == "done"
+    monkeypatch.undo()
+    monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
+    assert status(plots=True) == "done"
+    # A summary without a run key (written before this check existed) is not trusted.
+    summary = json.loads(summary_path.read_text())
+    del summary["run_key"]
+    summary_path.write_text(json.dumps(summary))
+    assert status(plots=True) == "done"
+    # A folder missing a file its summary lists is not complete.
+    (out / "a" / "position.png").unlink()
+    assert status(plots=True) == "done"
+    assert (out / "a" / "position.png").is_file()
+
+
+def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenarios,
+                                                          monkeypatch):
+    import hexsep.sweep as sweep
+
+    monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
+    out = tmp_path / "sweep"
+    quick = ("{duration: 3.0}",)
+    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+
+    def stops_half_way(scenario, *, out_dir, **kwargs):
+        (Path(out_dir) / "timeseries.csv").write_text("t [s]\n0.0\n")  # a partial file
+        raise RuntimeError("worker lost")
+
+    monkeypatch.setattr(hexsep.simulate, "Simulate", stops_half_way)
+    assert sweep.run_scenario("b", out, overrides=quick, plots=False,
+                              force=True)["status"] == "failed"
+    assert not (out / "b" / "summary.json").exists()
+    assert sweep.finished_key(out / "b") is None
+    monkeypatch.undo()
+    monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
+    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
