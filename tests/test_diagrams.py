@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from pydrake.systems.framework import Diagram
 from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
+from required_tools import needs_tool
 
 from hexsep.diagram import MakeClosedLoop
 from hexsep.scenario import LoadScenario
@@ -103,7 +104,8 @@ def run_render_script(*args: str, env: dict | None = None) -> subprocess.Complet
     )
 
 
-@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
+@needs_tool(shutil.which("dot") is not None,
+            "Graphviz 'dot' is not installed (Debian: apt-get install graphviz)")
 def test_render_script_writes_dot_and_svg(tmp_path):
     result = run_render_script("--out", str(tmp_path))
     assert result.returncode == 0, result.stderr

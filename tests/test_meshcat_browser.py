@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from matplotlib import image
+from required_tools import needs_tool
 
 from hexsep.scenario import LoadScenario
 from hexsep.simulate import Simulate
@@ -46,8 +47,8 @@ MIN_WALL_FRACTION = 0.02  # of the image in the wall's beige; the default camera
 MIN_ROTOR_PIXELS = 20  # red (front) and blue (back) rotor pixels each
 
 pytestmark = pytest.mark.browser
-needs_chromium = pytest.mark.skipif(
-    CHROMIUM is None, reason="headless chromium is not installed (Debian: apt-get install chromium)"
+needs_chromium = needs_tool(
+    CHROMIUM is not None, "headless chromium is not installed (Debian: apt-get install chromium)"
 )
 
 
