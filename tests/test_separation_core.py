@@ -6,7 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from sklearn.exceptions import ConvergenceWarning
@@ -149,11 +149,21 @@ def test_filtered_mixing_rejects_bad_index(chosen_ic):
         filtered_mixing(np.eye(3), chosen_ic)
 
 
-def test_inte_plus_aero_is_obse(fitted):
-    separator, _, F_cali = fitted
-    F_inte_hat, F_aero_hat = separator.transform(F_cali)
-    np.testing.assert_allclose(F_inte_hat + F_aero_hat, F_cali, rtol=0, atol=1e-12)
-    assert not np.allclose(F_aero_hat, 0.0)
+def test_aero_estimate_is_the_true_varying_wind_along_its_direction():
+    # Known answer: the synthetic wind source, mixed by the known A_true. F_aero_hat is the
+    # chosen IC re-mixed, so it is the wind minus its calibration mean (mu keeps the mean
+    # in F_inte_hat), along the true wind direction A_true[:, 0].
+    A_true, S_prio, S_cali, F_prio, F_cali = hover_and_calibration(seed=0)
+    separator = ThesisSeparator(seed=0)
+    separator.fit(F_prio, F_cali)
+    _, F_aero_hat = separator.transform(F_cali)
+    F_wind = np.outer(S_cali[:, 0], A_true[:, 0])
+    varying_wind = F_wind - F_wind.mean(axis=0)
+    error = np.linalg.norm(F_aero_hat - varying_wind)
+    assert error < 0.15 * np.linalg.norm(varying_wind)
+    direction = np.linalg.svd(F_aero_hat, full_matrices=False)[2][0]
+    cosine = abs(direction @ A_true[:, 0]) / np.linalg.norm(A_true[:, 0])
+    assert cosine > 0.99
 
 
 def test_transform_is_eq_3_2_with_corrected_order_and_offset(fitted):
@@ -162,7 +172,9 @@ def test_transform_is_eq_3_2_with_corrected_order_and_offset(fitted):
     F = F_cali[17]
     F_inte_hat, F_aero_hat = separator.transform(F)
     np.testing.assert_allclose(F_inte_hat, d.A_filt @ (d.W @ (F - d.mu)) + d.mu, atol=1e-12)
-    np.testing.assert_allclose(F_aero_hat, F - F_inte_hat, atol=0)
+    # The wind estimate is the chosen IC alone, re-mixed by its column of A (A W = I).
+    c = d.chosen_ic
+    np.testing.assert_allclose(F_aero_hat, d.A[:, c] * (d.W[c] @ (F - d.mu)), atol=1e-9)
     assert F_inte_hat.shape == F_aero_hat.shape == (3,)
 
 
@@ -182,14 +194,24 @@ finite = st.floats(-1e3, 1e3, allow_nan=False)
 @settings(max_examples=50, deadline=None)
 @given(
     F=hnp.arrays(float, st.tuples(st.integers(1, 5), st.just(3)), elements=finite),
-    W=hnp.arrays(float, (3, 3), elements=finite),
+    W=hnp.arrays(float, (3, 3), elements=st.floats(-10, 10, allow_nan=False)),
     mu=hnp.arrays(float, 3, elements=finite),
-    A_filt=hnp.arrays(float, (3, 3), elements=finite),
+    chosen_ic=st.integers(0, 2),
 )
-def test_separate_parts_sum_to_observed(F, W, mu, A_filt):
-    F_inte_hat, F_aero_hat = separate(F, W, mu, A_filt)
-    scale = 1e-9 * (1.0 + np.abs(F_inte_hat).max())
-    np.testing.assert_allclose(F_inte_hat + F_aero_hat, F, rtol=0, atol=scale)
+def test_separate_removes_exactly_the_chosen_component(F, W, mu, chosen_ic):
+    # Unmixing the interaction estimate gives the observed ICs with the chosen one zeroed,
+    # and the wind estimate holds that IC alone (checked against W's own inverse).
+    assume(np.linalg.cond(W) < 1e3)
+    A = np.linalg.inv(W)
+    F_inte_hat, F_aero_hat = separate(F, W, mu, filtered_mixing(A, chosen_ic))
+    S = np.linalg.solve(A, (F - mu).T).T  # ICs of F, via A rather than W
+    expected = S.copy()
+    expected[:, chosen_ic] = 0.0
+    scale = 1e-7 * (1.0 + np.abs(S).max())
+    np.testing.assert_allclose(np.linalg.solve(A, (F_inte_hat - mu).T).T, expected,
+                               rtol=0, atol=scale)
+    np.testing.assert_allclose(F_aero_hat, np.outer(S[:, chosen_ic], A[:, chosen_ic]),
+                               rtol=0, atol=scale * (1.0 + np.abs(A).max()))
 
 
 # Similarity coefficients ---------------------------------------------------------------------

@@ -110,9 +110,12 @@ def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
     offline = make_separator("thesis", seed=wind_45_run.scenario.seed).fit(F_prio, F_cali)
     for name in ["W", "A", "mu", "similarity", "A_filt", "offset"]:
         np.testing.assert_array_equal(getattr(offline, name), getattr(state.diagnostics, name))
+    # In the loop, the wind estimate is the chosen IC alone re-mixed (eq. 3.2 by hand).
     interaction = s["phase"] == 2
-    np.testing.assert_allclose(s["F_inte_hat"][interaction] + s["F_aero_hat"][interaction],
-                               s["F_obse"][interaction], rtol=0, atol=1e-12)
+    d, c = state.diagnostics, state.diagnostics.chosen_ic
+    chosen = (s["F_obse"][interaction] - d.mu) @ d.W[c]
+    np.testing.assert_allclose(s["F_aero_hat"][interaction], np.outer(chosen, d.A[:, c]),
+                               rtol=0, atol=1e-8)
 
 
 def test_offline_comparison_of_the_thesis_method_equals_the_in_loop_metrics(wind_45_run):
@@ -180,10 +183,18 @@ def test_in_loop_centred_method_uses_its_offset_and_equals_the_offline_refit():
     np.testing.assert_array_equal(d.offset, d.mu - run.separator_state.F_prio.mean(axis=0))
     interaction = s["phase"] == 2
     assert interaction.sum() > 50
+    # Eq. 3.2 by hand with the centred offset (not through `separate`): the loop's estimate.
+    F = s["F_obse"][interaction]
+    by_hand = np.einsum("ij,jk,nk->ni", d.A_filt, d.W, F - d.mu) + d.offset
+    np.testing.assert_allclose(s["F_inte_hat"][interaction], by_hand, rtol=0, atol=1e-9)
+    # The offline refit on the logged windows finds the same fit, so the same RMSE, here
+    # computed by hand (per-axis root mean square, total = sqrt of the summed MSE).
     offline = reseparate(s, "centred", seed=run.scenario.seed, hover_start=8.0,
                          calibration_samples=len(run.separator_state.F_cali))
-    np.testing.assert_allclose(s["F_inte_hat"][interaction], offline[interaction],
-                               rtol=0, atol=1e-12)
-    # Equal up to rounding: the loop re-mixes one sample at a time, the refit all at once.
-    in_loop, refit = run.summary["metrics"]["rmse_separated"], run.summary["methods"]["centred"]
-    assert refit == {k: pytest.approx(v, rel=1e-12) for k, v in in_loop.items()}
+    np.testing.assert_allclose(offline[interaction], by_hand, rtol=0, atol=1e-9)
+    mse = np.mean((by_hand - s["F_inte"][interaction]) ** 2, axis=0)
+    refit = run.summary["methods"]["centred"]
+    assert [refit[a] for a in "xyz"] == pytest.approx(np.sqrt(mse), rel=1e-9)
+    assert refit["total"] == pytest.approx(np.sqrt(mse.sum()), rel=1e-9)
+    assert run.summary["metrics"]["rmse_separated"]["total"] == pytest.approx(
+        np.sqrt(mse.sum()), rel=1e-9)

@@ -4,21 +4,37 @@ import json
 
 import numpy as np
 import pytest
+from figure_capture import capture_figures
 
 from hexsep.results import column_names, read_series
 from hexsep.scenario import LoadScenario
 from hexsep.simulate import Simulate, SimulationDiverged, divergence
 
 
-def test_short_run_writes_results(tmp_path):
+def test_short_run_writes_results(tmp_path, monkeypatch):
+    figures = capture_figures(monkeypatch)
     result = Simulate(LoadScenario("wind_45", overrides=["{duration: 1.0}"]), out_dir=tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["scenario"] == "wind_45"
     assert summary["simulated_time"] == pytest.approx(1.0)
     assert summary["real_time_factor"] > 0
     for name in ["timeseries.csv", "position.png", "disturbances.png", "observer.png"]:
-        assert (tmp_path / name).stat().st_size > 0
+        assert (tmp_path / name).is_file()
         assert name in summary["files"]
+    # The plots show this run's data: read back from the CSV, axis by axis.
+    written = read_series(tmp_path / "timeseries.csv")
+    truth = written["F_inte"] + written["F_aero"] + written["F_tether"]
+    for i in range(3):
+        (t, body), (_, set_point) = figures["position.png"][i]["lines"][:2]
+        np.testing.assert_allclose(t, written["t"], atol=1e-9)
+        np.testing.assert_allclose(body, written["p_WB"][:, i], rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(set_point, written["p_WD"][:, i], rtol=1e-8, atol=1e-9)
+        (_, true_force), (_, observed) = figures["observer.png"][i]["lines"][:2]
+        np.testing.assert_allclose(true_force, truth[:, i], rtol=1e-8, atol=1e-8)
+        np.testing.assert_allclose(observed, written["F_obse"][:, i], rtol=1e-8, atol=1e-9)
+        (_, wind) = figures["disturbances.png"][i]["lines"][2]
+        np.testing.assert_allclose(wind, written["F_aero"][:, i], rtol=1e-8, atol=1e-9)
+    assert np.ptp(written["F_aero"][:, 0]) > 0.05  # the wind varies: the check has teeth
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header == column_names() and "F_obse_x [N]" in header
     series = read_series(tmp_path / "timeseries.csv")

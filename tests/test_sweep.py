@@ -5,9 +5,9 @@ import re
 
 import numpy as np
 import pytest
+from figure_capture import capture_figures
 
 from hexsep.cli import main
-from hexsep.metrics import rmse
 from hexsep.params import ConfigError
 from hexsep.results import read_series
 from hexsep.sweep import previous_hash, run_scenario, run_sweep
@@ -51,13 +51,20 @@ def swept(tmp_path_factory):
     mp.setenv("HEXSEP_SCENARIOS", str(folder))
     out = tmp_path_factory.mktemp("sweep")
     seen = []
+    figures = capture_figures(mp)  # the sweep's figures are drawn in this process
     records = run_sweep(["no_disturbance", "wind_45"], out, jobs=2, on_record=seen.append)
-    yield out, records, seen
+    yield out, records, seen, figures
     mp.undo()
 
 
+def rmse_by_hand(estimate, truth, mask) -> dict:
+    """Per-axis root mean square of estimate - truth over ``mask``; total = sqrt(sum of MSE)."""
+    mse = np.mean((np.asarray(estimate)[mask] - np.asarray(truth)[mask]) ** 2, axis=0)
+    return {**dict(zip("xyz", np.sqrt(mse), strict=True)), "total": float(np.sqrt(mse.sum()))}
+
+
 def test_local_sweep_runs_both_and_writes_figures_and_report(swept):
-    out, records, seen = swept
+    out, records, seen, plotted = swept
     assert [r["status"] for r in records] == ["done", "done"]
     assert sorted(r["name"] for r in seen) == ["no_disturbance", "wind_45"]
     for name in ("no_disturbance", "wind_45"):
@@ -68,18 +75,31 @@ def test_local_sweep_runs_both_and_writes_figures_and_report(swept):
     assert "| wind_45 | done |" in report and "Findings of the thesis" in report
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert "fig_4_17_similarity.png" in figures and "fig_4_18_separated_vs_raw.png" in figures
-    for name in figures:
-        assert (out / "figures" / name).stat().st_size > 5000
+    # The figures plot these runs' numbers, recomputed here from each run's time series.
+    assert set(plotted) >= set(figures)
+    names = ("no_disturbance", "wind_45")
+    series = {n: read_series(out / n / "timeseries.csv") for n in names}
+    raw = [rmse_by_hand(series[n]["F_obse"], series[n]["F_inte"], series[n]["phase"] == 2)
+           for n in names]
+    separated = [rmse_by_hand(series[n]["F_inte_hat"], series[n]["F_inte"],
+                              series[n]["phase"] == 2) for n in names]
+    bars = plotted["fig_4_18_separated_vs_raw.png"][0]["bars"]
+    np.testing.assert_allclose(bars[:2], [r["total"] for r in raw], rtol=1e-6)
+    np.testing.assert_allclose(bars[2:4], [r["total"] for r in separated], rtol=1e-6)
+    similarity = [json.loads((out / n / "summary.json").read_text())
+                  ["separation"]["diagnostics"]["similarity"] for n in names]
+    bars = plotted["fig_4_17_similarity.png"][0]["bars"]  # IC 0 of both, IC 1, IC 2
+    np.testing.assert_allclose(bars, np.array(similarity).T.ravel(), rtol=1e-12)
 
 
 def test_report_numbers_equal_those_recomputed_from_the_time_series(swept):
-    out, _, _ = swept
+    out, _, _, _ = swept
     report = (out / "REPORT.md").read_text()
     for name in ("no_disturbance", "wind_45"):
         s = read_series(out / name / "timeseries.csv")
         interaction = s["phase"] == 2
-        raw = rmse(s["F_obse"], s["F_inte"], interaction)
-        separated = rmse(s["F_inte_hat"], s["F_inte"], interaction)
+        raw = rmse_by_hand(s["F_obse"], s["F_inte"], interaction)
+        separated = rmse_by_hand(s["F_inte_hat"], s["F_inte"], interaction)
         row = re.search(rf"^\| {name} \| done \|(.*)$", report, re.M).group(1).split("|")
         numbers = [float(c) for c in row[:5]]
         expected = [raw["x"], raw["y"], raw["z"], raw["total"], separated["total"]]
@@ -87,7 +107,7 @@ def test_report_numbers_equal_those_recomputed_from_the_time_series(swept):
 
 
 def test_finished_scenarios_are_skipped_unless_forced_or_changed(swept, tmp_path):
-    out, records, _ = swept
+    out, records, _, _ = swept
     stamp = (out / "wind_45" / "timeseries.csv").stat().st_mtime_ns
     again = run_sweep(["no_disturbance", "wind_45"], out, jobs=1, report=False)
     assert [r["status"] for r in again] == ["skipped", "skipped"]
