@@ -48,8 +48,13 @@ def test_floor_hovers_at_the_hover_point(floor_run):
 def test_floor_pushes_the_wall_like_the_scenario(floor_run):
     scenario, samples = floor_run
     x, F = samples[27.0]  # sinus 1, in contact
-    push = scenario.controller.stiffness_translation[1] * scenario.trajectory.push_depth
-    assert -F[1] == pytest.approx(push, rel=0.35)
+    # Static balance along y: the controller's spring k (set point d behind the wall) in
+    # series with the wall's K, so F = k d / (1 + k / K) = 4.956 N. Friction slides along x
+    # and loads y not at all; 1 % covers the wall's meshed stiffness (13 % below K moves F
+    # by 0.1 %) and the y damping of the slow sinus (v_y ~ 0). Measured: 4.943 N.
+    k = scenario.controller.stiffness_translation[1]
+    push = k * scenario.trajectory.push_depth / (1.0 + k / scenario.wall.stiffness)
+    assert -F[1] == pytest.approx(push, rel=0.01)
     assert x[5] + scenario.hexarotor.rod_length == pytest.approx(scenario.wall.position_y,
                                                                  abs=0.01)
 
@@ -84,16 +89,37 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert bench.main(["--quick", "--out", str(out)]) == 0
     figures = json.loads(out.read_text())
-    for key in ["machine", "plant", "run", "profile", "fit", "sweep", "targets", "met"]:
-        assert key in figures
-    assert figures["run"]["real_time_factor"] > 0
-    assert figures["run"]["peak_rss_mib"] > 0
-    assert figures["profile"]["full_over_floor"] > 0
-    assert {"controller", "observer", "wind", "rotors"} <= figures["profile"]["blocks"].keys()
-    assert figures["sweep"]["speedup_2_workers"] > 0
-    assert figures["fit"]["median_ms"] > 0
+    run, profile, sweep = figures["run"], figures["profile"], figures["sweep"]
+    # Each ratio is the quotient of the measured times it is made of (a hand computation).
+    assert run["simulated_s"] == bench.QUICK_DURATION == profile["simulated_s"]
+    assert run["real_time_factor"] == pytest.approx(run["simulated_s"] / run["loop_wall_s"])
+    assert profile["full_over_floor"] == pytest.approx(
+        profile["full_wall_s"] / profile["floor_wall_s"])
+    assert sweep["speedup_2_workers"] == pytest.approx(
+        sweep["wall_1_worker_s"] / sweep["wall_2_workers_s"])
+    assert sweep["duration_s"] == bench.QUICK_SWEEP_DURATION
+    # The profile counts the callbacks the rates imply: one controller, observer and rotor
+    # update per 2 ms, one wind draw per 10 ms, one separator sample per 50 ms.
+    scenario = LoadScenario("wind_45")
+    steps = round(bench.QUICK_DURATION / scenario.controller.period)
+    assert profile["steps"] == steps
+    blocks = profile["blocks"]
+    for block in ("controller", "observer", "rotors"):
+        assert blocks[block]["callbacks"]["_update"]["calls"] == steps
+    assert blocks["wind"]["callbacks"]["_draw"]["calls"] == round(
+        bench.QUICK_DURATION / scenario.wind.noise_period)
+    assert blocks["separator"]["callbacks"]["_sample"]["calls"] == round(
+        bench.QUICK_DURATION / scenario.separation.sample_period)
+    assert figures["fit"]["samples_prio"] == 200 and figures["fit"]["samples_cali"] == 300
+    assert figures["fit"]["min_ms"] <= figures["fit"]["median_ms"]
+    # The verdicts follow the targets.
+    targets, met = figures["targets"], figures["met"]
+    assert met["real_time_factor"] == (run["real_time_factor"] >= targets["real_time_factor_min"])
+    assert met["full_over_floor"] == (profile["full_over_floor"] <= targets["full_over_floor_max"])
+    assert met["peak_rss"] == (run["peak_rss_mib"] < targets["peak_rss_mib_max"])
     printed = capsys.readouterr().out
-    assert "real-time factor" in printed and "full / floor" in printed
+    assert f"real-time factor (Simulate, fresh process): {run['real_time_factor']:.2f}" in printed
+    assert f"full / floor: {profile['full_over_floor']:.2f}" in printed
 
 
 def _push(force: float, tangential: float, plant_config) -> tuple[float, np.ndarray, np.ndarray]:

@@ -1,6 +1,7 @@
 """The command line and the scripts, each run with a tiny duration."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -30,11 +31,23 @@ def test_simulate_writes_and_reports(tmp_path, capsys):
         ]
     )
     assert code == 0
-    printed = capsys.readouterr().out
-    assert "real-time factor" in printed and str(out / "summary.json") in printed
+    printed = capsys.readouterr().out.splitlines()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "no_disturbance" and summary["simulated_time"] == 0.5
-    assert (tmp_path / "r.html").stat().st_size > 10_000
+    # What it prints is what it wrote: the file list and the figures of summary.json.
+    listed = [line.strip() for line in printed if line.startswith("  ")]
+    assert listed == [str(out / f) for f in summary["files"]]  # the recording's is absolute
+    assert listed[0] == str(tmp_path / "r.html")
+    assert all(Path(f).is_file() for f in listed)
+    assert printed[0] == f"wrote {len(listed)} files under {out}:"
+    m = summary["metrics"]
+    assert m["rmse_raw"]["samples"] == 0  # 0.5 s never reaches state-3: NaN, said as such
+    assert printed[-2] == ("RMSE over state-3, raw observer: nan N, separated: nan N")
+    assert printed[-1] == (f"real-time factor: {summary['real_time_factor']:.2f} "
+                           f"(0.5 sim s in {summary['wall_time']:.1f} wall s)")
+    assert summary["real_time_factor"] == pytest.approx(0.5 / summary["wall_time"])
+    html = (tmp_path / "r.html").read_text()
+    assert "<html" in html.lower() and "meshcat" in html.lower()
 
 
 def test_set_overrides_reach_the_scenario(tmp_path):
@@ -120,9 +133,17 @@ def test_bench_separation_script(tmp_path):
         check=True,
         timeout=120,
     )
-    assert "fit (300 x 3 cali" in result.stdout
     figures = json.loads((tmp_path / "b.json").read_text())
-    assert 0 < figures["fit_median_s"] < 10 and figures["block_output_s"] > 0
+    assert figures["repeats"] == 2 and figures["separate_calls_per_repeat"] == 50
+    assert figures["n_cali"] == 300 and figures["n_prio"] == 200
+    assert 1 <= figures["fit_n_iter"] <= 200  # Table 3.1's max_iter
+    assert figures["fit_min_s"] <= figures["fit_median_s"] <= figures["fit_max_s"]
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith(f"fit (300 x 3 cali, 200 x 3 prio, {figures['fit_n_iter']} "
+                               f"FastICA iterations): median "
+                               f"{figures['fit_median_s'] * 1e3:.2f} ms")
+    assert f"{figures['separate_median_s'] * 1e6:.2f} us per call" in lines[1]
+    assert lines[-1] == f"wrote {tmp_path / 'b.json'}"
 
 
 def test_measure_block_figures_script():
@@ -131,12 +152,25 @@ def test_measure_block_figures_script():
         capture_output=True, text=True, check=True, timeout=300,
     )
     lines = result.stdout.splitlines()
+    numbers = [[float(x) for x in re.findall(r"[-+]?\d+\.?\d*", line)] for line in lines]
+    # The wall's stiffness against the thesis's K = 2260 N/m (SPEC: within 20 %).
     assert lines[0].startswith("wall: effective stiffness between 4 and 6 N:")
-    assert "free-flight" in lines[1] and "ContactResults" in lines[2]
+    assert numbers[0][2] == pytest.approx(2260.0, rel=0.20)
+    # With no disturbance the observer sees (almost) nothing in free flight: < 50 mN.
+    assert "free-flight" in lines[1] and 0.0 <= numbers[1][-1] < 50.0
+    # Steady push: observer against ContactResults within 5 %, and the printed percentage
+    # is the printed forces' relative difference.
+    observed, truth, percent = numbers[2][-3:]
+    assert "ContactResults" in lines[2] and observed == pytest.approx(truth, rel=0.05)
+    assert percent == pytest.approx(100 * (observed / truth - 1), abs=0.1)
 
 
 def test_bench_subcommand_takes_its_own_options(tmp_path):
     out = tmp_path / "bench.json"
-    assert main(["bench", "--quick", "--no-sweep", "--out", str(out)]) == 0
+    assert main(["bench", "--quick", "--no-sweep", "--scenario", "no_disturbance",
+                 "--fit-repeats", "2", "--out", str(out)]) == 0
     figures = json.loads(out.read_text())
-    assert figures["quick"] is True
+    assert figures["quick"] is True and figures["scenario"] == "no_disturbance"
+    assert figures["run"]["seed"] == 0  # no_disturbance's seed (wind_45 has 45)
+    assert figures["fit"]["repeats"] == 2
+    assert not figures.get("sweep")  # --no-sweep
