@@ -8,6 +8,7 @@ from hexsep.report import (
     picks_the_wind_ic,
     rank_correlation,
     render_report,
+    source_ic_correlations,
     wind_ic_correlations,
 )
 
@@ -108,3 +109,41 @@ def test_findings_that_do_not_reproduce_carry_measured_evidence():
     wind_ic = why["At 45 deg the wind IC has the smallest similarity coefficient"]
     assert "along x instead (|corr| 0.98" in wind_ic
     assert "Why: the chosen IC follows" in render_report(rows, [])
+
+
+def tether_row(tether_ic_corr, separated=1.7):
+    return row("tether_wind_model_error", [0.7, 0.7, 0.6], separated, angle=45,
+               model_error=True, tether=True, tether_ic_corr=tether_ic_corr)
+
+
+def tether_verdict(r):
+    rows = [*thesis_like_rows(), r]
+    (verdict,) = [ok for text, ok, _, _ in findings(rows) if text.startswith("More disturbance")]
+    return verdict
+
+
+def test_tether_finding_follows_whether_the_tether_has_an_ic_of_its_own():
+    # Measured on tether_wind_model_error: the ICs follow the tether with |corr| 0.40, 0.09,
+    # 0.10: no IC of its own, and separated (1.74 N) worse than raw (1.16 N).
+    assert tether_verdict(tether_row([0.40, 0.09, 0.10])) is True
+    # Had FastICA given the tether a component, the finding would not reproduce ...
+    assert tether_verdict(tether_row([0.95, 0.20, 0.10])) is False
+    # ... nor if the separation beat the raw observer.
+    assert tether_verdict(tether_row([0.40, 0.09, 0.10], separated=0.5)) is False
+    # A correlated but shared IC (0.79 against 0.59) is not one of its own.
+    assert tether_verdict(tether_row([0.59, 0.79, 0.02])) is True
+    assert tether_verdict(tether_row(None)) is None
+
+
+def test_tether_ic_correlations_find_the_component_that_is_the_tether():
+    rng = np.random.default_rng(1)
+    n = 400
+    tension = 1.0 + 0.3 * np.sin(2 * np.pi * 0.7 * 0.05 * np.arange(n))
+    pull = np.array([-3.0, -2.5, -1.0]) / np.linalg.norm([-3.0, -2.5, -1.0])
+    across = np.linalg.svd(pull[None, :])[2][1:]  # two unit vectors orthogonal to the pull
+    others = rng.normal(size=(n, 2))
+    F = np.outer(tension, pull) + others @ across
+    series = {"phase": np.ones(n), "F_obse": F, "F_tether": np.outer(tension, pull)}
+    W = np.vstack([pull, across])  # IC 0 is the tension, ICs 1, 2 the other two sources
+    corr = source_ic_correlations(series, W, np.zeros(3), "F_tether")
+    assert corr[0] == pytest.approx(1.0) and max(corr[1:]) < 0.15

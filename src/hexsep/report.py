@@ -28,19 +28,39 @@ TREND = 0.8
 angle is <= -TREND and that of RMSE_y is >= TREND."""
 
 
-def wind_ic_correlations(series: dict, W, mu) -> list[float] | None:
-    """|corr| of each IC S = W (F_obse - mu) with the true wind over calibration (phase 1).
+OWN_IC_CORR = 0.9
+"""A disturbance source has an IC "of its own" when one IC's |corr| with it is at least this
+(and WIND_IC_MARGIN times every other IC's): the level at which ICA recovers known sources."""
 
-    The wind is projected on its mean direction in B. None if there is no wind.
+
+def source_ic_correlations(series: dict, W, mu, source: str) -> list[float] | None:
+    """|corr| of each IC S = W (F_obse - mu) with the true force ``source`` (a series key,
+    e.g. "F_aero", "F_tether") over calibration (phase 1).
+
+    The force is projected on its mean direction in B. None if there is no such force.
     """
     calibration = np.asarray(series["phase"]) == 1
-    F_aero = np.asarray(series["F_aero"])[calibration]
-    direction = F_aero.mean(axis=0)
+    force = np.asarray(series[source])[calibration]
+    direction = force.mean(axis=0)
     if not calibration.any() or np.linalg.norm(direction) == 0:
         return None
-    wind = F_aero @ (direction / np.linalg.norm(direction))
+    along = force @ (direction / np.linalg.norm(direction))
     S = unmix(np.asarray(series["F_obse"])[calibration], W, mu)
-    return [float(abs(np.corrcoef(S[:, i], wind)[0, 1])) for i in range(S.shape[1])]
+    return [float(abs(np.corrcoef(S[:, i], along)[0, 1])) for i in range(S.shape[1])]
+
+
+def wind_ic_correlations(series: dict, W, mu) -> list[float] | None:
+    """|corr| of each IC with the true wind over calibration (None if there is no wind)."""
+    return source_ic_correlations(series, W, mu, "F_aero")
+
+
+def has_own_ic(correlations: list[float] | None) -> bool | None:
+    """True if one IC follows the source with |corr| >= OWN_IC_CORR and WIND_IC_MARGIN times
+    better than every other IC; None without correlations."""
+    if correlations is None:
+        return None
+    best = int(np.argmax(correlations))
+    return correlations[best] >= OWN_IC_CORR and picks_the_wind_ic(correlations, best)
 
 
 def chosen_ic_interaction_correlations(series: dict, W, mu, chosen_ic: int) -> list[float]:
@@ -71,7 +91,7 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
            "methods": {}, "similarity": None, "chosen_ic": None, "converged": None,
            "wind_ic_corr": None, "picks_wind": None, "chosen_inte_corr": None,
            "wind_angle": None,
-           "model_error": False, "tether": False, "diverged": None}
+           "model_error": False, "tether": False, "diverged": None, "tether_ic_corr": None}
     try:
         summary = json.loads((run_dir / "summary.json").read_text())
         scenario = LoadScenario(filename=run_dir / "scenario.yaml")
@@ -101,6 +121,9 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
         row["picks_wind"] = picks_the_wind_ic(row["wind_ic_corr"], row["chosen_ic"])
         row["chosen_inte_corr"] = chosen_ic_interaction_correlations(
             series, diagnostics["W"], diagnostics["mu"], diagnostics["chosen_ic"])
+        if row["tether"]:
+            row["tether_ic_corr"] = source_ic_correlations(
+                series, diagnostics["W"], diagnostics["mu"], "F_tether")
     return row
 
 
@@ -236,9 +259,16 @@ def findings(rows: list[dict]) -> list[tuple[str, bool | None, str, str]]:
                     _why_not_wind_ic(w45) if w45["picks_wind"] is False else ""))
     tethered = [r for r in by_name.values() if r["tether"]]
     for r in tethered:
+        own = has_own_ic(r.get("tether_ic_corr"))
+        defeated = None if own is None else (not own and
+                                             r["separated"]["total"] > r["raw"]["total"])
         out.append(("More disturbance sources than force channels defeat the separation "
-                    f"(§5.2, §6.2; {r['name']}): separated worse than raw",
-                    r["separated"]["total"] > r["raw"]["total"],
+                    f"(§5.2, §6.2; {r['name']}): the tether gets no IC of its own (no IC "
+                    f"follows the true tether force with |corr| >= {OWN_IC_CORR:g} and "
+                    f"{WIND_IC_MARGIN:g}x the others, over calibration) and separated is worse "
+                    "than raw", defeated,
+                    f"|corr| of the ICs with the tether "
+                    f"{_floats(r['tether_ic_corr']) if r.get('tether_ic_corr') else 'n/a'}; "
                     f"separated {r['separated']['total']:.3f} vs raw {r['raw']['total']:.3f} N; "
                     + ", ".join(f"{m} {v['total']:.3f} N" for m, v in sorted(r["methods"].items())
                                 if m != "thesis"), ""))
