@@ -24,6 +24,7 @@ import hexsep.simulate
 from hexsep.cli import main
 from hexsep.params import ConfigError
 from hexsep.scenario import LoadScenario
+from hexsep.simulate import Simulate
 from hexsep.systems.wall import HydroelasticFromKelvinVoigt
 
 HEXSEP = [sys.executable, "-m", "hexsep.cli"]
@@ -366,3 +367,39 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
     monkeypatch.undo()
     monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
     assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+
+
+# A failed in-loop fit ------------------------------------------------------------------------
+def test_a_failed_in_loop_fit_keeps_the_methods_that_do_not_need_it():
+    from hexsep.separation import (
+        SEPARATION_METHODS,
+        SeparationError,
+        ThesisSeparator,
+        register_method,
+    )
+
+    @register_method("test-always-fails")
+    class AlwaysFails(ThesisSeparator):
+        def fit(self, F_prio, F_cali):
+            raise SeparationError("this method never fits")
+
+    try:
+        run = Simulate(LoadScenario("wind_45", overrides=[
+            "{duration: 16.0, separation: {method: test-always-fails, calibration_duration: 3.0}}",
+            "{trajectory: {takeoff_duration: 3.0, hover_duration: 4.0, approach_duration: 2.0,"
+            " sinus1_duration: 3.0, sinus2_duration: 4.0, square_duration: 0.0}}"]), plots=False)
+    finally:
+        SEPARATION_METHODS.pop("test-always-fails", None)
+    summary, s = run.summary, run.series
+    assert not summary["separation"]["fitted"]
+    assert "this method never fits" in summary["separation"]["failure"]
+    methods = summary["methods"]
+    assert "this method never fits" in methods["test-always-fails"]["error"]
+    assert "total" in methods["thesis"] and "total" in methods["centred"]
+    # hover_baseline by hand: F_obse minus the hover mean, against the truth, over state-3.
+    interaction = s["phase"] == 2
+    assert interaction.sum() > 20
+    prio = run.separator_state.F_prio
+    error = s["F_obse"][interaction] - prio.mean(axis=0) - s["F_inte"][interaction]
+    assert methods["hover_baseline"]["total"] == pytest.approx(
+        np.sqrt(np.sum(np.mean(error**2, axis=0))), rel=1e-9)

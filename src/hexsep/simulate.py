@@ -137,7 +137,9 @@ def summarize(
             series["F_inte"][interaction].mean(axis=0) if interaction.any() else None
         ),
         "metrics": separation_metrics(series),
-        "methods": _compare_methods(scenario, series, starts) if diagnostics is not None else {},
+        # Every method is refitted on its own: a failed in-loop fit costs only the methods
+        # that fail the same way (each then holds its error), not hover_baseline.
+        "methods": _compare_methods(scenario, series, starts),
         "separation": {
             "method": scenario.separation.method,
             "fitted": diagnostics is not None,

@@ -155,9 +155,7 @@ def as_samples(F: ArrayLike, name: str, *, min_samples: int = 1) -> NDArray[np.f
     check_finite(array, name)
     if array.shape[0] < min_samples:
         raise SeparationError(
-            f"{name} is too short: {array.shape[0]} samples, at least "
-            f"{min_samples} needed ({min_samples * SAMPLE_PERIOD:g} s at "
-            f"T_s = {SAMPLE_PERIOD * 1e3:g} ms)"
+            f"{name} is too short: {array.shape[0]} samples, at least {min_samples} needed"
         )
     return array
 

@@ -149,7 +149,10 @@ class DisturbanceSeparator(LeafSystem):
                 warnings.simplefilter("ignore", SeparationWarning)
                 new.diagnostics = separator.fit(new.F_prio, new.F_cali)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
-            new.failure = f"{type(e).__name__}: {e}"
+            period = 2 * self._half_period
+            new.failure = (f"{type(e).__name__}: {e} (F_prio {len(new.F_prio)} and F_cali "
+                           f"{len(new.F_cali)} samples at T_s = {period * 1e3:g} ms: "
+                           f"{len(new.F_prio) * period:g} s and {len(new.F_cali) * period:g} s)")
 
     def _inte(self, context) -> np.ndarray:
         F = self._F_obse.Eval(context)
