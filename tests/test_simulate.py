@@ -17,7 +17,7 @@ def test_short_run_writes_results(tmp_path, monkeypatch):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["scenario"] == "wind_45"
     assert summary["simulated_time"] == pytest.approx(1.0)
-    assert summary["real_time_factor"] > 0
+    assert summary["real_time_factor"] == pytest.approx(1.0 / summary["wall_time"])
     for name in ["timeseries.csv", "position.png", "disturbances.png", "observer.png"]:
         assert (tmp_path / name).is_file()
         assert name in summary["files"]
