@@ -203,7 +203,7 @@ def test_tip_limit_is_the_rod_length():
 
 
 # Interruptions -------------------------------------------------------------------------------
-SHORT = ("duration: 20.0\n"
+SHORT = ("duration: 10.0\n"
          "trajectory: {takeoff_duration: 3.0, hover_duration: 4.0, approach_duration: 2.0,\n"
          "             sinus1_duration: 3.0, sinus2_duration: 4.0, square_duration: 4.0}\n"
          "separation: {calibration_duration: 3.0}\n")
