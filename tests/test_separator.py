@@ -131,9 +131,18 @@ def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
 def test_offline_comparison_of_the_thesis_method_equals_the_in_loop_metrics(wind_45_run):
     methods = wind_45_run.summary["methods"]
     assert set(methods) == {*SEPARATION_METHODS, BASELINE}
-    assert methods["thesis"] == wind_45_run.summary["metrics"]["rmse_separated"]
     s, state = wind_45_run.series, wind_45_run.separator_state
     interaction = s["phase"] == 2
+    # The thesis refit's RMSE against eq. 3.2 evaluated by hand with the in-loop fit (not
+    # through `separate` or `rmse`): per-axis root mean square, total = sqrt(summed MSE).
+    d = state.diagnostics
+    F = s["F_obse"][interaction]
+    by_hand = np.einsum("ij,jk,nk->ni", d.A_filt, d.W, F - d.mu) + d.mu
+    mse = np.mean((by_hand - s["F_inte"][interaction]) ** 2, axis=0)
+    assert [methods["thesis"][a] for a in "xyz"] == pytest.approx(np.sqrt(mse), rel=1e-9)
+    assert methods["thesis"]["total"] == pytest.approx(np.sqrt(mse.sum()), rel=1e-9)
+    assert wind_45_run.summary["metrics"]["rmse_separated"]["total"] == pytest.approx(
+        np.sqrt(mse.sum()), rel=1e-9)
     baseline = s["F_obse"][interaction] - state.F_prio.mean(axis=0) - s["F_inte"][interaction]
     assert methods[BASELINE]["total"] == pytest.approx(
         np.sqrt(np.sum(np.mean(baseline**2, axis=0))), rel=1e-12)
