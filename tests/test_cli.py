@@ -6,9 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hexsep.cli import main
+from hexsep.results import read_series
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -73,6 +75,11 @@ def test_set_overrides_reach_the_scenario(tmp_path):
     )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "wind_45" and summary["seed"] == 42
+    # The second override reached the wind: it blows at 10 deg about z (the body stays
+    # level in 0.2 s, so B and W agree to well under a degree).
+    series = read_series(out / "timeseries.csv")
+    angle = np.degrees(np.arctan2(series["F_aero"][:, 1], series["F_aero"][:, 0]))
+    np.testing.assert_allclose(angle, 10.0, atol=0.5)
 
 
 @pytest.mark.parametrize(
