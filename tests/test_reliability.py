@@ -304,11 +304,13 @@ def test_sigkilled_sweep_leaves_no_worker_behind(tmp_path, short_scenarios):
     workers = _children(process.pid)
     assert len(workers) >= 2
     process.kill()
-    process.communicate(timeout=30)
+    process.wait(timeout=30)  # not communicate(): live workers would hold its pipes open
     _all_gone(workers)  # a few seconds at most: the watchdog polls every 0.5 s
     alive = [pid for pid in workers if _alive(pid)]
     for pid in alive:  # do not leave them to the next test
         os.kill(pid, signal.SIGKILL)
+    process.stdout.close()
+    process.stderr.close()
     assert alive == []
 
 
