@@ -4,6 +4,8 @@ This is the only place where blocks are connected::
 
     trajectory --p_WD, v_WD--> controller --w_cmd--> hexarotor (plant, rotors, propellers, wall)
     wind (+ tether) --spatial_force--> hexarotor    hexarotor --state--> controller, observer
+    airspeed model: wind_field --v_wind_W--> wind (aerodynamics) <--state, rotor_speeds-- hexarotor
+    wind --v_wind_W--> power_sensor <--state, rotor_speeds-- hexarotor
     hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
     hexarotor --contact_results--> interaction_sensor (truth F_inte)
 """
@@ -25,7 +27,10 @@ from hexsep.systems.impedance_controller import ImpedanceController
 from hexsep.systems.separator import DisturbanceSeparator
 from hexsep.systems.tether import TetherSource
 from hexsep.systems.trajectory import TrajectorySource, phase_start_times
+from hexsep.systems.aerodynamics import AerodynamicWrench
+from hexsep.systems.power_sensor import RotorPowerSensor
 from hexsep.systems.wind import WindSource
+from hexsep.systems.wind_field import WindField
 from hexsep.systems.wrench_observer import WrenchObserver
 
 # Signals logged at the separation rate: name -> (subsystem, output port).
@@ -36,6 +41,9 @@ LOGGED_SIGNALS = {
     "wrench_obse": ("observer", "wrench_hat"),
     "wrench_inte": ("interaction_sensor", "interaction_wrench"),
     "F_aero_W": ("wind", "F_aero_W"),
+    "tau_aero_B": ("wind", "tau_aero_B"),
+    "v_wind_W": ("wind", "v_wind_W"),
+    "rotor_power": ("power_sensor", "rotor_power"),
     "F_tether_W": ("tether", "F_tether_W"),
     "F_inte_hat": ("separator", "F_inte_hat"),
     "F_aero_hat": ("separator", "F_aero_hat"),
@@ -56,6 +64,12 @@ class ClosedLoop:
 
     def subsystem(self, name: str):
         return self.diagram.GetSubsystemByName(name)
+
+    def SeedContext(self, context) -> None:
+        """Seeds the diagram's Drake ``RandomSource``s in ``context`` from the scenario seed (do
+        it on every new context: bit-identical runs in any process)."""
+        if self.diagram.HasSubsystemNamed("wind_field"):
+            self.subsystem("wind_field").SeedContext(context)
 
     def end_time(self) -> float:
         """Simulated duration [s]: the scenario's, or the whole trajectory when it is 0."""
@@ -89,14 +103,24 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             wall_y=s.wall.position_y,
         ),
     )
-    wind = builder.AddNamedSystem(
-        "wind",
-        WindSource(
-            s.wind,
-            body_index=hexarotor.body().index(),
-            seed=s.seed,
-        ),
-    )
+    airspeed = s.wind.enabled and s.wind.model == "airspeed"
+    if airspeed:
+        wind_field = builder.AddNamedSystem("wind_field", WindField(s.wind, seed=s.seed))
+        wind = builder.AddNamedSystem(
+            "wind",
+            AerodynamicWrench(aero=s.aero, hexarotor=h, body_index=hexarotor.body().index()),
+        )
+    else:
+        wind = builder.AddNamedSystem(
+            "wind",
+            WindSource(
+                s.wind,
+                body_index=hexarotor.body().index(),
+                seed=s.seed,
+            ),
+        )
+    power_sensor = builder.AddNamedSystem(
+        "power_sensor", RotorPowerSensor(aero=s.aero, hexarotor=h, seed=s.seed))
     tether = builder.AddNamedSystem(
         "tether",
         TetherSource(
@@ -173,6 +197,13 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     else:
         connect(wind.GetOutputPort("spatial_force"),
                 hexarotor.GetInputPort("external_spatial_force"))
+    if airspeed:
+        connect(wind_field.GetOutputPort("v_wind_W"), wind.GetInputPort("v_wind_W"))
+        connect(hexarotor.GetOutputPort("state"), wind.GetInputPort("plant_state"))
+        connect(hexarotor.GetOutputPort("rotor_speeds"), wind.GetInputPort("rotor_speeds"))
+    connect(hexarotor.GetOutputPort("state"), power_sensor.GetInputPort("plant_state"))
+    connect(hexarotor.GetOutputPort("rotor_speeds"), power_sensor.GetInputPort("rotor_speeds"))
+    connect(wind.GetOutputPort("v_wind_W"), power_sensor.GetInputPort("v_wind_W"))
     connect(hexarotor.GetOutputPort("state"), tether.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("rotor_speeds"), observer.GetInputPort("rotor_speeds"))

@@ -66,17 +66,94 @@ class WallParams:
     friction: float = 0.3  # Coulomb mu, static = dynamic [-] (thesis: viscous 0.1 N s/m)
 
 
+WIND_MODELS = ("thesis", "airspeed")
+TURBULENCE_LEVELS = ("none", "light", "moderate", "severe", "custom")
+
+
+@dataclass
+class WindChange:
+    """One change of the mean wind (airspeed model): a linear ramp from the values before it
+    to ``speed`` and ``angle_deg``, over [time, time + duration]; duration 0 is a step."""
+
+    time: float = 0.0  # [s] when the change starts
+    duration: float = 0.0  # [s] ramp length; 0 = step
+    speed: float = 0.0  # [m/s] mean wind speed after the change
+    angle_deg: float = 0.0  # [deg] direction after the change (about world z, 0 blows +x)
+
+
+@dataclass
+class TurbulenceParams:
+    """Dryden turbulence, MIL-F-8785C low-altitude form (``hexsep.dryden``, docs/aerodynamics.md).
+
+    ``level`` light / moderate / severe sets the wind at 6 m (20 ft) W20 = 15 / 30 / 45 kt as
+    the standard does; ``custom`` takes ``w20``. ``sigma`` and ``length_scale`` (3 each, for
+    u along the mean wind, v across it, w up) override the standard's values when given.
+    """
+
+    level: str = "none"  # none | light | moderate | severe | custom
+    w20: float = 0.0  # [m/s] W20 for level custom
+    altitude: float = 1.0  # [m] height above ground for the formulas (clipped to 10 ft = 3.048 m)
+    airspeed: float = 0.0  # [m/s] V of the forming filters; 0 = the mean wind speed at t = 0
+    sample_period: float = 0.01  # [s] of the RandomSource and the discrete filters
+    sigma: list[float] = field(default_factory=list)  # [m/s] (u, v, w) override, or empty
+    length_scale: list[float] = field(default_factory=list)  # [m] (L_u, L_v, L_w), or empty
+
+
+@dataclass
+class GustParams:
+    """A discrete gust of the standard 1-cosine shape, added to the wind velocity in W.
+
+    v = peak (1 - cos(pi (t - start) / length)) / 2 while it builds up over ``length``, then
+    ``peak`` for ``hold``, then the mirror image back to zero (hold 0: a full 1-cosine).
+    """
+
+    start: float = 0.0  # [s]
+    length: float = 1.0  # [s] build-up time d_m / V of the standard
+    hold: float = 0.0  # [s] at the peak before the mirror-image decay
+    peak: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # [m/s] in W
+
+
 @dataclass
 class WindParams:
-    """Wind force at the body origin, eq. 4.4 with the rotation corrected (SPEC §3.3)."""
+    """Wind: eq. 4.4's force at the body origin (``model: thesis``, SPEC §3.3), or a wind
+    velocity field pushing through the airspeed (``model: airspeed``, SPEC §3.8).
+
+    The airspeed model's mean wind starts at ``speed`` towards ``angle_deg`` and follows
+    ``schedule``; ``turbulence`` and ``gusts`` add to it. The thesis's fields below
+    ``angle_deg`` act only in the thesis model.
+    """
 
     enabled: bool = False
+    model: str = "thesis"  # thesis (eq. 4.4 force) | airspeed (velocity field + drag)
     angle_deg: float = 0.0  # [deg] theta about world z; 0 blows +x, 90 blows +y (into the wall)
+    speed: float = 0.0  # [m/s] mean wind speed at t = 0 (airspeed model)
+    schedule: list[WindChange] = field(default_factory=list)  # mean-wind changes, in time order
+    turbulence: TurbulenceParams = field(default_factory=TurbulenceParams)
+    gusts: list[GustParams] = field(default_factory=list)
     constant: float = 2.0  # A [N]
     sine_amplitude: float = 0.1  # B [N]
     sine_frequency: float = 3.0  # f [Hz]
     noise_amplitude: float = 0.1  # C [N]
     noise_period: float = 0.01  # [s] sample-and-hold period of the Gaussian noise
+
+
+@dataclass
+class AeroParams:
+    """Airspeed aerodynamics of the 2.5 kg hexarotor (SPEC §3.8; sources in docs/aerodynamics.md).
+
+    Body drag F = rho/2 |v| diag(drag_area) v at the centre of pressure p_BCp; rotor drag
+    (H-force) F_i = |w_i| R_i diag(k_d, k_d, k_z) R_i^T v_i at each hub (k_z: thrust change
+    with axial inflow); power telemetry from momentum theory plus profile power.
+    """
+
+    air_density: float = 1.225  # rho [kg/m^3], ISA sea level
+    drag_area: list[float] = field(default_factory=lambda: [0.025, 0.025, 0.05])  # CdA [m^2]
+    p_BCp: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.0])  # [m] centre of pressure
+    rotor_drag: float = 1.85e-4  # k_d [N/((rad/s)(m/s))] in-plane H-force per rotor speed
+    rotor_inflow_drag: float = 3.6e-4  # k_z [N/((rad/s)(m/s))] along the thrust axis
+    rotor_radius: float = 0.116  # [m] disc radius for momentum theory
+    power_noise: float = 1.0  # [W] standard deviation of each rotor's power telemetry
+    power_sample_period: float = 0.05  # [s] telemetry noise sample-and-hold period
 
 
 @dataclass
@@ -155,3 +232,67 @@ def validate_wind(w: WindParams, prefix: str = "wind") -> None:
     _check_positive(w, ["noise_period"], prefix)
     if w.noise_amplitude < 0 or w.sine_frequency < 0:
         raise ConfigError(f"{prefix}.noise_amplitude and sine_frequency must be >= 0")
+    if w.model not in WIND_MODELS:
+        raise ConfigError(f"{prefix}.model must be one of {', '.join(WIND_MODELS)}, got {w.model!r}")
+    _check_non_negative(w, ["speed"], prefix)
+    previous_end = -math.inf
+    for k, change in enumerate(w.schedule):
+        where = f"{prefix}.schedule[{k}]"
+        for name in ["time", "duration", "speed"]:
+            _check_non_negative(change, [name], where)
+        if not math.isfinite(change.angle_deg):
+            raise ConfigError(f"{where}.angle_deg must be finite, got {change.angle_deg}")
+        if change.time < previous_end:
+            raise ConfigError(
+                f"{where}.time {change.time} s starts before the previous change ends at "
+                f"{previous_end} s: changes must be sorted and must not overlap")
+        previous_end = change.time + change.duration
+    validate_turbulence(w.turbulence, f"{prefix}.turbulence")
+    if w.model == "airspeed" and w.turbulence.level != "none":
+        airspeed = w.turbulence.airspeed or w.speed
+        if not airspeed > 0:
+            raise ConfigError(
+                f"{prefix}.turbulence needs a positive airspeed for its filters: set "
+                f"{prefix}.speed or {prefix}.turbulence.airspeed > 0 [m/s], got {airspeed}")
+    for k, gust in enumerate(w.gusts):
+        where = f"{prefix}.gusts[{k}]"
+        _check_non_negative(gust, ["start", "hold"], where)
+        _check_positive(gust, ["length"], where)
+        if len(gust.peak) != 3 or not all(math.isfinite(v) for v in gust.peak):
+            raise ConfigError(f"{where}.peak must be 3 finite numbers [m/s], got {gust.peak!r}")
+
+
+def validate_turbulence(t: TurbulenceParams, prefix: str = "wind.turbulence") -> None:
+    """Raises ConfigError naming the first field of ``t`` out of range."""
+    if t.level not in TURBULENCE_LEVELS:
+        raise ConfigError(
+            f"{prefix}.level must be one of {', '.join(TURBULENCE_LEVELS)}, got {t.level!r}")
+    _check_non_negative(t, ["w20", "airspeed"], prefix)
+    _check_positive(t, ["altitude", "sample_period"], prefix)
+    if t.level == "custom" and not t.w20 > 0 and not t.sigma:
+        raise ConfigError(f"{prefix}.w20 must be > 0 [m/s] for level custom, got {t.w20}")
+    if t.sigma and (len(t.sigma) != 3
+                    or not all(math.isfinite(v) and v >= 0 for v in t.sigma)):
+        raise ConfigError(
+            f"{prefix}.sigma must be empty or 3 intensities >= 0 [m/s], got {t.sigma!r}")
+    if t.length_scale and (len(t.length_scale) != 3
+                           or not all(math.isfinite(v) and v > 0 for v in t.length_scale)):
+        raise ConfigError(
+            f"{prefix}.length_scale must be empty or 3 lengths > 0 [m], got {t.length_scale!r}")
+
+
+def validate_aero(a: AeroParams, prefix: str = "aero") -> None:
+    """Raises ConfigError naming the first field of ``a`` out of range."""
+    _check_positive(a, ["air_density", "rotor_radius", "power_sample_period"], prefix)
+    _check_non_negative(a, ["rotor_drag", "rotor_inflow_drag", "power_noise"], prefix)
+    if len(a.drag_area) != 3 or not all(math.isfinite(v) and v >= 0 for v in a.drag_area):
+        raise ConfigError(f"{prefix}.drag_area must be 3 areas >= 0 [m^2], got {a.drag_area!r}")
+    if len(a.p_BCp) != 3 or not all(math.isfinite(v) for v in a.p_BCp):
+        raise ConfigError(f"{prefix}.p_BCp must be 3 finite numbers [m], got {a.p_BCp!r}")
+
+
+def _check_non_negative(obj, names: list[str], prefix: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ConfigError(f"{prefix}.{name} must be a finite number >= 0, got {value!r}")

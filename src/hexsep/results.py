@@ -26,6 +26,9 @@ SERIES_COLUMNS = {
     "F_inte_hat": ("N", "xyz"),
     "F_aero_hat": ("N", "xyz"),
     "rotor_speeds": ("rad/s", "123456"),
+    "tau_aero": ("N m", "xyz"),
+    "v_wind_W": ("m/s", "xyz"),
+    "rotor_power": ("W", "123456"),
 }
 
 

@@ -16,11 +16,13 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from hexsep.params import (
+    AeroParams,
     ConfigError,
     HexarotorParams,
     TetherParams,
     WallParams,
     WindParams,
+    validate_aero,
     validate_hexarotor,
     validate_tether,
     validate_wall,
@@ -98,6 +100,7 @@ class Scenario:
     wall: WallParams = field(default_factory=WallParams)
     wind: WindParams = field(default_factory=WindParams)
     tether: TetherParams = field(default_factory=TetherParams)
+    aero: AeroParams = field(default_factory=AeroParams)  # airspeed aerodynamics, power sensor
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
     observer: ObserverParams = field(default_factory=ObserverParams)
@@ -174,6 +177,7 @@ def ValidateScenario(s: Scenario) -> None:
     validate_wall(s.wall)
     validate_wind(s.wind)
     validate_tether(s.tether)
+    validate_aero(s.aero)
     if not (math.isfinite(s.duration) and s.duration >= 0):
         raise ConfigError(f"duration must be > 0 [s] (0 = whole trajectory), got {s.duration}")
     if not (math.isfinite(s.plant.time_step) and s.plant.time_step > 0):

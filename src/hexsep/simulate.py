@@ -82,6 +82,9 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "F_inte": data["wrench_inte"][:, 3:].copy(),
         "F_aero": express_in_body(R_WB, data["F_aero_W"]),
         "F_tether": express_in_body(R_WB, data["F_tether_W"]),
+        "tau_aero": data["tau_aero_B"].copy(),
+        "v_wind_W": data["v_wind_W"].copy(),
+        "rotor_power": data["rotor_power"].copy(),
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
         "rotor_speeds": data["rotor_speeds"].copy(),
@@ -159,6 +162,7 @@ def Simulate(
     simulator = Simulator(loop.diagram)
     simulator.set_target_realtime_rate(realtime_rate)
     context = simulator.get_mutable_context()
+    loop.SeedContext(context)
     plant_state = loop.hexarotor.GetOutputPort("state")
     hexarotor_context = loop.hexarotor.GetMyContextFromRoot(context)
     end = loop.end_time()

@@ -74,6 +74,11 @@ class WindSource(LeafSystem):
         output_ports:
         - spatial_force
         - F_aero_W
+        - tau_aero_B
+        - v_wind_W
+
+    ``tau_aero_B`` and ``v_wind_W`` are zero (the force acts at the body origin and has no
+    wind velocity behind it); they give the thesis model the airspeed model's outputs.
     """
 
     def __init__(self, wind: WindParams, *, body_index, seed: int):
@@ -94,6 +99,9 @@ class WindSource(LeafSystem):
             "F_aero_W", BasicVector(3), self._calc_force,
             prerequisites_of_calc={self.time_ticket(), self.xd_ticket()},
         )
+        for name in ("tau_aero_B", "v_wind_W"):
+            self.DeclareVectorOutputPort(name, 3, lambda c, o: o.set_value(np.zeros(3)),
+                                         prerequisites_of_calc={self.nothing_ticket()})
 
     def _draw(self, context, discrete_state):
         k = round(context.get_time() / self._wind.noise_period)

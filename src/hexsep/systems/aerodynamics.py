@@ -1,0 +1,189 @@
+"""Airspeed aerodynamics of the hexarotor: body drag and rotor drag (SPEC §3.8).
+
+The air's velocity relative to a point Q of the body, in B [m/s]:
+
+    v_rel,Q = R_WB^T v_w - (v_B + w_B x p_BQ) = v_rel + p_BQ x w_B,   v_rel = R_WB^T (v_w - v_WB).
+
+- Body (parasitic) drag at the centre of pressure Cp, quadratic per body axis:
+  F_body = rho/2 |v_rel,Cp| diag(CdA_x, CdA_y, CdA_z) v_rel,Cp, torque p_BCp x F_body.
+- Rotor drag (H-force) of rotor i at its hub P_i, linear in the rotor speed |w_i| [rad/s]:
+  F_i = |w_i| R_BRi diag(k_d, k_d, k_z) R_BRi^T v_rel,Pi
+      = |w_i| (k_d v + (k_z - k_d) n_i (n_i . v)),   v = v_rel,Pi, n_i the thrust axis,
+  torque p_BPi x F_i. k_d is the in-plane H-force; k_z the thrust change with axial inflow
+  (RotorPy's "induced inflow" term): air flowing up through the disc (descent) adds thrust,
+  air flowing down (climb) removes it. Drake's ``Propeller`` thrust k_f u does not depend on
+  the inflow, so this block is where that change enters the plant.
+
+The rotor part is linear in (v_rel, w_B) for given rotor speeds:
+(tau, F) = sum_i |w_i| G_i (v_rel, w_B), with constant 6x6 G_i (:func:`rotor_drag_matrices`),
+so the system computes it with one matrix product per step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+
+from hexsep.allocation import rotor_axes, rotor_positions
+from hexsep.kinematics import rotation_from_quaternion
+from hexsep.systems._cache import DeclareArrayCache
+
+
+def skew(p: np.ndarray) -> np.ndarray:
+    """[p]x, the matrix with [p]x w = p x w."""
+    x, y, z = np.asarray(p, dtype=float).tolist()
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def airspeed_at(v_rel_B: np.ndarray, w_B: np.ndarray, p_BQ: np.ndarray) -> np.ndarray:
+    """v_rel,Q = v_rel + p_BQ x w_B [m/s] in B: the air's velocity relative to the body point Q."""
+    return np.asarray(v_rel_B, float) + np.cross(p_BQ, w_B)
+
+
+def body_drag(v_rel_C_B: np.ndarray, air_density: float, drag_area) -> np.ndarray:
+    """F_body [N] in B = rho/2 |v| diag(CdA) v for the airspeed v = v_rel,Cp [m/s] in B."""
+    v = np.asarray(v_rel_C_B, dtype=float)
+    return 0.5 * air_density * np.linalg.norm(v) * np.asarray(drag_area, float) * v
+
+
+def rotor_drag(v_rel_P_B: np.ndarray, rotor_speed: float, axis_B: np.ndarray,
+               k_d: float, k_z: float) -> np.ndarray:
+    """H-force F_i [N] in B of one rotor: |w| (k_d v + (k_z - k_d) n (n . v)), v = v_rel,Pi."""
+    v = np.asarray(v_rel_P_B, dtype=float)
+    n = np.asarray(axis_B, dtype=float)
+    return abs(rotor_speed) * (k_d * v + (k_z - k_d) * n * (n @ v))
+
+
+def wrench_about_com(points_B: np.ndarray, forces_B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(tau [N m], F [N]) in B about the CoM of forces applied at points p_BQ (rows)."""
+    forces = np.atleast_2d(forces_B)
+    return np.cross(np.atleast_2d(points_B), forces).sum(axis=0), forces.sum(axis=0)
+
+
+def rotor_drag_matrices(positions: np.ndarray, axes: np.ndarray, k_d: float,
+                        k_z: float) -> np.ndarray:
+    """G (6, 36): row i is the flattened 6x6 G_i with (tau_i, F_i) = |w_i| G_i (v_rel, w_B).
+
+    K_i = k_d I + (k_z - k_d) n_i n_i^T, G_i = [[P K, P K P], [K, K P]], P = [p_BPi]x.
+    """
+    rows = []
+    for p, n in zip(positions, axes, strict=True):
+        K = k_d * np.eye(3) + (k_z - k_d) * np.outer(n, n)
+        P = skew(p)
+        rows.append(np.block([[P @ K, P @ K @ P], [K, K @ P]]).ravel())
+    return np.array(rows)
+
+
+class AeroModel(NamedTuple):
+    """The constants the wrench needs, precomputed once (see :func:`make_aero_model`)."""
+
+    G: np.ndarray  # (6, 36) rotor drag matrices
+    half_rho_CdA: tuple[float, float, float]  # rho/2 CdA per body axis [kg/m]
+    p_BCp: tuple[float, float, float]  # [m]
+
+
+def make_aero_model(aero, hexarotor) -> AeroModel:
+    """AeroModel of ``AeroParams`` on the plant's geometry (``HexarotorParams``: hubs and tilted
+    axes from :mod:`hexsep.allocation`, the same as Drake's ``Propeller`` frames)."""
+    positions = rotor_positions(hexarotor.arm_length)
+    axes = rotor_axes(math.radians(hexarotor.tilt_deg))
+    G = rotor_drag_matrices(positions, axes, aero.rotor_drag, aero.rotor_inflow_drag)
+    half = tuple(0.5 * aero.air_density * a for a in aero.drag_area)
+    return AeroModel(G, half, tuple(float(v) for v in aero.p_BCp))
+
+
+def aerodynamic_wrench(model: AeroModel, v_rel_B: np.ndarray, w_B: np.ndarray,
+                       rotor_speeds: np.ndarray) -> np.ndarray:
+    """(tau [N m], F [N]) in B about the CoM: body drag at Cp plus the six rotors' H-forces.
+
+    ``v_rel_B`` is the air's velocity relative to the CoM [m/s], ``w_B`` the body's angular
+    velocity [rad/s], both in B; ``rotor_speeds`` [rad/s].
+    """
+    y = np.concatenate([v_rel_B, w_B])
+    wrench = (np.abs(rotor_speeds) @ model.G).reshape(6, 6) @ y
+    vx, vy, vz = v_rel_B.tolist()
+    wx, wy, wz = w_B.tolist()
+    cx, cy, cz = model.p_BCp
+    vx, vy, vz = vx + cy * wz - cz * wy, vy + cz * wx - cx * wz, vz + cx * wy - cy * wx
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    kx, ky, kz = model.half_rho_CdA
+    fx, fy, fz = kx * speed * vx, ky * speed * vy, kz * speed * vz
+    wrench += (cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx, fx, fy, fz)
+    return wrench
+
+
+def relative_airspeed(x: np.ndarray, v_wind_W: np.ndarray):
+    """(R_WB, v_rel_B, w_B): the air's velocity relative to the CoM and the angular velocity,
+    in B, from the 13-vector free-body state and the wind velocity in W."""
+    R_WB = rotation_from_quaternion(x[0:4])
+    return R_WB, (v_wind_W - x[10:13]) @ R_WB, x[7:10] @ R_WB
+
+
+class AerodynamicWrench(LeafSystem):
+    """Drag of the wind on the body and rotors, as a spatial force for the plant.
+
+    One ``ExternallyAppliedSpatialForce`` at the body origin (the CoM) carrying the force and
+    the torque about it. ``F_aero_W`` [N], ``F_aero_B`` [N] and ``tau_aero_B`` [N m] are
+    the same wrench for logging; ``v_wind_W`` [m/s] passes the wind through.
+
+    .. pydrake_system::
+        name: AerodynamicWrench
+        input_ports:
+        - plant_state
+        - rotor_speeds
+        - v_wind_W
+        output_ports:
+        - spatial_force
+        - F_aero_W
+        - F_aero_B
+        - tau_aero_B
+        - v_wind_W
+    """
+
+    def __init__(self, *, aero, hexarotor, body_index):
+        super().__init__()
+        self._model = make_aero_model(aero, hexarotor)
+        self._body_index = body_index
+        self._state = self.DeclareVectorInputPort("plant_state", 13)
+        self._speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
+        self._wind = self.DeclareVectorInputPort("v_wind_W", 3)
+        inputs = {self._state.ticket(), self._speeds.ticket(), self._wind.ticket()}
+        # (tau_W, F_W, tau_B, F_B), computed once per input change for every output.
+        self._wrench = DeclareArrayCache(self, "aero_wrench", 12, self._calc_wrench, inputs)
+        cached = {self._wrench.ticket()}
+        self.DeclareAbstractOutputPort(
+            "spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial_force, prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "F_aero_W", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[3:6]),
+            prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "F_aero_B", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[9:12]),
+            prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "tau_aero_B", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[6:9]),
+            prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "v_wind_W", 3, lambda c, o: o.set_value(self._wind.Eval(c)),
+            prerequisites_of_calc={self._wind.ticket()})
+
+    def _calc_wrench(self, context) -> np.ndarray:
+        R_WB, v_rel_B, w_B = relative_airspeed(self._state.Eval(context), self._wind.Eval(context))
+        wrench_B = aerodynamic_wrench(self._model, v_rel_B, w_B, self._speeds.Eval(context))
+        tau_W = R_WB @ wrench_B[0:3]
+        F_W = R_WB @ wrench_B[3:6]
+        return np.concatenate([tau_W, F_W, wrench_B])
+
+    def _calc_spatial_force(self, context, output):
+        wrench = self._wrench.Eval(context)
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self._body_index
+        applied.p_BoBq_B = np.zeros(3)
+        applied.F_Bq_W = SpatialForce(wrench[0:3], wrench[3:6])
+        output.set_value([applied])

@@ -1,0 +1,123 @@
+"""Propeller power telemetry from momentum theory (what an ESC's current and voltage give).
+
+Rotor i with thrust axis n_i sees the air's velocity v = v_rel,Pi at its hub (in B, see
+:mod:`hexsep.systems.aerodynamics`): axial part v_z = n_i . v (negative when the rotor climbs
+into still air), in-plane part v_xy = |v - v_z n_i|. Momentum theory (SPEC §3.8):
+
+    T_i = k_f w_i^2 + k_z |w_i| v_z          (the inflow term of the rotor-drag model)
+    v_h = sqrt(T_i / (2 rho A)),  v_i = v_h^2 / sqrt(v_xy^2 + (v_i - v_z)^2)
+    P_i = T_i (v_i - v_z) + k_p |w_i|^3,
+
+with A = pi R^2. The profile power k_p |w|^3 is set so that the hover power equals the
+shaft power of Drake's moment model, k_m |w|^3: k_p = k_m - k_f^1.5 / sqrt(2 rho A)
+(for k_f = 1e-5, k_m = 1.6e-7, R = 0.116 m: hover figure of merit 0.61). The advance-ratio
+growth of the profile power (1 + 4.65 mu^2) is left out: mu < 0.05 at these speeds.
+The sensor adds Gaussian noise of ``power_noise`` [W], a pure function of (seed, sample, rotor),
+held for ``power_sample_period``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from hexsep.allocation import rotor_axes, rotor_positions
+from hexsep.systems.aerodynamics import relative_airspeed
+from hexsep.systems.wind import wind_noise
+
+POWER_NOISE_KEY = 0x5EED_0009
+"""Mixed into the scenario seed so the telemetry noise is independent of the thesis wind noise."""
+
+
+def induced_velocity(v_h: float, v_z: float, v_xy: float) -> float:
+    """v_i [m/s] >= 0 solving v_i^2 (v_xy^2 + (v_i - v_z)^2) = v_h^4 (safeguarded Newton).
+
+    The bracket [0, v_h + |v_z|] holds a root; of several (descent) the largest is taken.
+    """
+    if v_h <= 0.0:
+        return 0.0
+    h4 = v_h**4
+    lo, hi = 0.0, v_h + abs(v_z)
+    v = hi
+    for _ in range(60):
+        d = v - v_z
+        f = v * v * (v_xy * v_xy + d * d) - h4
+        if abs(f) <= 1e-12 * h4:
+            break
+        if f > 0.0:
+            hi = v
+        else:
+            lo = v
+        slope = 2.0 * v * (v_xy * v_xy + d * d) + 2.0 * v * v * d
+        step = v - f / slope if slope > 0.0 else 0.5 * (lo + hi)
+        v = step if lo < step < hi else 0.5 * (lo + hi)
+    return v
+
+
+def profile_power_coefficient(thrust_ratio: float, moment_ratio: float, air_density: float,
+                              rotor_radius: float) -> float:
+    """k_p [W/(rad/s)^3] = k_m - k_f^1.5 / sqrt(2 rho A), clipped at 0."""
+    area = math.pi * rotor_radius**2
+    return max(0.0, moment_ratio - thrust_ratio**1.5 / math.sqrt(2.0 * air_density * area))
+
+
+def rotor_power(rotor_speed: float, v_rel_P_B: np.ndarray, axis_B: np.ndarray, *,
+                thrust_ratio: float, k_z: float, air_density: float, rotor_radius: float,
+                k_p: float) -> float:
+    """P_i [W] of one rotor from momentum theory with its axial and in-plane inflow."""
+    vx, vy, vz = (float(c) for c in v_rel_P_B)
+    nx, ny, nz = (float(c) for c in axis_B)
+    v_z = nx * vx + ny * vy + nz * vz
+    v_xy = math.sqrt(max(0.0, vx * vx + vy * vy + vz * vz - v_z * v_z))
+    w = abs(rotor_speed)
+    thrust = max(0.0, thrust_ratio * w * w + k_z * w * v_z)
+    v_h = math.sqrt(thrust / (2.0 * air_density * math.pi * rotor_radius**2))
+    return thrust * (induced_velocity(v_h, v_z, v_xy) - v_z) + k_p * w**3
+
+
+class RotorPowerSensor(LeafSystem):
+    """Each rotor's aerodynamic power [W] with telemetry noise, computed when read.
+
+    .. pydrake_system::
+        name: RotorPowerSensor
+        input_ports:
+        - plant_state
+        - rotor_speeds
+        - v_wind_W
+        output_ports:
+        - rotor_power
+    """
+
+    def __init__(self, *, aero, hexarotor, seed: int):
+        super().__init__()
+        self._positions = rotor_positions(hexarotor.arm_length)
+        self._axes = rotor_axes(math.radians(hexarotor.tilt_deg))
+        self._kwargs = dict(
+            thrust_ratio=hexarotor.thrust_ratio, k_z=aero.rotor_inflow_drag,
+            air_density=aero.air_density, rotor_radius=aero.rotor_radius,
+            k_p=profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
+                                          aero.air_density, aero.rotor_radius))
+        self._noise = aero.power_noise
+        self._period = aero.power_sample_period
+        self._key = (int(seed) ^ POWER_NOISE_KEY) & (2**64 - 1)
+        self._state = self.DeclareVectorInputPort("plant_state", 13)
+        self._speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
+        self._wind = self.DeclareVectorInputPort("v_wind_W", 3)
+        self.DeclareVectorOutputPort("rotor_power", 6, self._calc_power)
+
+    def true_power(self, context) -> np.ndarray:
+        """P_i [W] without noise."""
+        _, v_rel_B, w_B = relative_airspeed(self._state.Eval(context), self._wind.Eval(context))
+        speeds = self._speeds.Eval(context)
+        v_hubs = v_rel_B + np.cross(self._positions, w_B)
+        return np.array([rotor_power(speeds[i], v_hubs[i], self._axes[i], **self._kwargs)
+                         for i in range(6)])
+
+    def _calc_power(self, context, output):
+        power = self.true_power(context)
+        if self._noise > 0.0:
+            k = math.floor(context.get_time() / self._period + 1e-9)
+            power += self._noise * np.array([wind_noise(self._key, 6 * k + i) for i in range(6)])
+        output.set_value(power)
