@@ -21,14 +21,14 @@ from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, Vector
 
 from hexsep.allocation import hexarotor_allocation
 from hexsep.scenario import Scenario
+from hexsep.systems.aerodynamics import AerodynamicWrench
 from hexsep.systems.contact_sensor import InteractionSensor
 from hexsep.systems.hexarotor import HexarotorPlant
 from hexsep.systems.impedance_controller import ImpedanceController
+from hexsep.systems.power_sensor import RotorPowerSensor
 from hexsep.systems.separator import DisturbanceSeparator
 from hexsep.systems.tether import TetherSource
 from hexsep.systems.trajectory import TrajectorySource, phase_start_times
-from hexsep.systems.aerodynamics import AerodynamicWrench
-from hexsep.systems.power_sensor import RotorPowerSensor
 from hexsep.systems.wind import WindSource
 from hexsep.systems.wind_field import WindField
 from hexsep.systems.wrench_observer import WrenchObserver

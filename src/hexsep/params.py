@@ -233,7 +233,8 @@ def validate_wind(w: WindParams, prefix: str = "wind") -> None:
     if w.noise_amplitude < 0 or w.sine_frequency < 0:
         raise ConfigError(f"{prefix}.noise_amplitude and sine_frequency must be >= 0")
     if w.model not in WIND_MODELS:
-        raise ConfigError(f"{prefix}.model must be one of {', '.join(WIND_MODELS)}, got {w.model!r}")
+        raise ConfigError(
+            f"{prefix}.model must be one of {', '.join(WIND_MODELS)}, got {w.model!r}")
     _check_non_negative(w, ["speed"], prefix)
     previous_end = -math.inf
     for k, change in enumerate(w.schedule):
