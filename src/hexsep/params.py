@@ -152,7 +152,7 @@ class AeroParams:
     rotor_drag: float = 1.85e-4  # k_d [N/((rad/s)(m/s))] in-plane H-force per rotor speed
     rotor_inflow_drag: float = 3.6e-4  # k_z [N/((rad/s)(m/s))] along the thrust axis
     rotor_radius: float = 0.116  # [m] disc radius for momentum theory
-    power_noise: float = 1.0  # [W] standard deviation of each rotor's power telemetry
+    power_noise: float = 0.5  # [W] standard deviation of each rotor's power telemetry
     power_sample_period: float = 0.05  # [s] telemetry noise sample-and-hold period
 
 

@@ -1,0 +1,80 @@
+"""The airspeed wind model in the closed loop: bad input, logged truth, bit-reproducibility."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hexsep.params import ConfigError
+from hexsep.results import read_series
+from hexsep.scenario import LoadScenario
+from hexsep.simulate import Simulate
+
+AIRSPEED = "{wind: {enabled: true, model: airspeed, speed: 2.0}}"
+
+
+@pytest.mark.parametrize("override, field", [
+    ("{wind: {model: gale}}", r"wind\.model"),
+    ("{wind: {speed: -1.0}}", r"wind\.speed"),
+    ("{wind: {turbulence: {level: hurricane}}}", r"wind\.turbulence\.level"),
+    ("{wind: {turbulence: {level: custom, sigma: [1.0, -0.5, 1.0]}}}",
+     r"wind\.turbulence\.sigma"),
+    ("{wind: {turbulence: {level: light, length_scale: [10.0, 10.0, -3.0]}}}",
+     r"wind\.turbulence\.length_scale"),
+    ("{wind: {turbulence: {level: light, altitude: 0.0}}}", r"wind\.turbulence\.altitude"),
+    ("{wind: {turbulence: {level: light, sample_period: 0.0}}}",
+     r"wind\.turbulence\.sample_period"),
+    ("{wind: {speed: 0.0, turbulence: {level: light}}}", r"wind\.turbulence needs"),
+    ("{wind: {schedule: [{time: 20.0, speed: 1.0}, {time: 10.0, speed: 2.0}]}}",
+     r"wind\.schedule\[1\]\.time"),
+    ("{wind: {schedule: [{time: 10.0, duration: 5.0, speed: 1.0}, {time: 12.0, speed: 2.0}]}}",
+     r"wind\.schedule\[1\]\.time .* overlap"),
+    ("{wind: {schedule: [{time: 10.0, duration: -1.0, speed: 1.0}]}}",
+     r"wind\.schedule\[0\]\.duration"),
+    ("{wind: {gusts: [{start: 30.0, length: 0.0, peak: [1.0, 0.0, 0.0]}]}}",
+     r"wind\.gusts\[0\]\.length"),
+    ("{wind: {gusts: [{start: 30.0, length: 1.0, peak: [1.0, 0.0]}]}}",
+     r"wind\.gusts\[0\]\.peak"),
+    ("{aero: {drag_area: [0.02, -0.02, 0.05]}}", r"aero\.drag_area"),
+    ("{aero: {rotor_drag: -1e-4}}", r"aero\.rotor_drag"),
+    ("{aero: {air_density: 0.0}}", r"aero\.air_density"),
+])
+def test_bad_input_is_refused_naming_the_field(override, field):
+    with pytest.raises(ConfigError, match=field):
+        LoadScenario("wind_45", overrides=[AIRSPEED, override])
+
+
+def test_the_six_scenarios_load():
+    for name in ["gust_45", "turbulence_light", "turbulence_moderate", "turbulence_severe",
+                 "wind_shift", "wind_ramp"]:
+        s = LoadScenario(name)
+        assert s.wind.enabled and s.wind.model == "airspeed" and s.wind.speed == 1.9
+
+
+def test_thesis_model_logs_zero_torque_and_wind_velocity(wind_45_run):
+    series = wind_45_run.series
+    np.testing.assert_array_equal(series["tau_aero"], 0.0)
+    np.testing.assert_array_equal(series["v_wind_W"], 0.0)
+    assert series["rotor_power"].shape[1] == 6 and series["rotor_power"].min() > 30.0
+
+
+def test_airspeed_run_logs_its_truth_and_is_bit_reproducible(tmp_path):
+    overrides = ["{duration: 3.0}"]
+    args = [sys.executable, "-m", "hexsep.cli", "simulate", "--scenario", "turbulence_moderate",
+            "--set", overrides[0], "--no-plots", "--no-record", "--quiet"]
+    subprocess.run([*args, "--out", str(tmp_path / "a")], check=True, capture_output=True)
+    # a second run in this process: Drake's RandomSource default seed has moved on here
+    Simulate(LoadScenario("gust_45", overrides=overrides), plots=False)
+    run = Simulate(LoadScenario("turbulence_moderate", overrides=overrides),
+                   out_dir=tmp_path / "b", plots=False)
+    a = (tmp_path / "a" / "timeseries.csv").read_bytes()
+    assert a == (tmp_path / "b" / "timeseries.csv").read_bytes()
+    series = read_series(tmp_path / "b" / "timeseries.csv")
+    # the wind moves (turbulence), its mean is the scenario's 1.9 m/s at 45 deg
+    assert np.ptp(series["v_wind_W"], axis=0).min() > 0.1
+    assert np.abs(series["F_aero"]).max() > 0.5
+    np.testing.assert_allclose(series["F_aero"], run.series["F_aero"])
+    other = Simulate(LoadScenario("turbulence_moderate", overrides=[*overrides, "{seed: 3}"]),
+                     plots=False)
+    assert np.abs(other.series["v_wind_W"] - series["v_wind_W"]).max() > 0.1
