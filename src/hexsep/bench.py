@@ -42,7 +42,10 @@ TARGETS = {  # issue 5, on a 2-core machine
     "full_over_floor_max": 1.5,
     "sweep_speedup_2_workers_min": 1.8,
     "peak_rss_mib_max": 1024.0,
+    "airspeed_over_thesis_max": 1.15,  # issue 9: turbulence_moderate at most 15 % slower
 }
+AIRSPEED_SCENARIO = "turbulence_moderate"  # timed next to DEFAULT_SCENARIO (issue 9)
+AERO_BLOCKS = ("wind", "wind_velocity", "power_sensor")  # the airspeed model's Python blocks
 
 
 # ----------------------------------------------------------------------------- profiling
@@ -324,7 +327,9 @@ def run_full(scenario, end: float) -> float:
 
     from hexsep.diagram import MakeClosedLoop
 
-    simulator = Simulator(MakeClosedLoop(scenario).diagram)
+    loop = MakeClosedLoop(scenario)
+    simulator = Simulator(loop.diagram)
+    loop.SeedContext(simulator.get_mutable_context())
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(end)
@@ -424,6 +429,65 @@ def measure_profile(
         },
         "blocks": dict(sorted(blocks.items(), key=lambda kv: -kv[1]["seconds"])),
     }
+
+
+def measure_wind_models(duration: float | None, repeats: int = 2) -> dict:
+    """Real-time factors of DEFAULT_SCENARIO (thesis wind) and AIRSPEED_SCENARIO (airspeed
+    model, Dryden turbulence), alternately in this process (best of ``repeats``, bare
+    ``AdvanceTo``), and the airspeed model's Python blocks per step from an instrumented run."""
+    from pydrake.systems.analysis import Simulator
+
+    from hexsep.diagram import MakeClosedLoop
+
+    thesis = _load(DEFAULT_SCENARIO, duration)
+    airspeed = _load(AIRSPEED_SCENARIO, duration)
+    end = MakeClosedLoop(thesis).end_time()
+    walls = {DEFAULT_SCENARIO: [], AIRSPEED_SCENARIO: []}
+    for _ in range(repeats):
+        walls[DEFAULT_SCENARIO].append(run_full(thesis, end))
+        walls[AIRSPEED_SCENARIO].append(run_full(airspeed, end))
+    profile = BlockProfile()
+    with InstrumentLeafSystems(profile):
+        loop = MakeClosedLoop(airspeed)
+    simulator = Simulator(loop.diagram)
+    loop.SeedContext(simulator.get_mutable_context())
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(end)
+    instrumented_s = time.perf_counter() - start
+    blocks = profile.per_block()
+    steps = round(end / airspeed.controller.period)
+    aero = {name: {"us_per_step": 1e6 * blocks[name]["seconds"] / steps,
+                   "percent": 100.0 * blocks[name]["seconds"] / instrumented_s}
+            for name in AERO_BLOCKS if name in blocks}
+    best = {name: min(w) for name, w in walls.items()}
+    return {
+        "simulated_s": end,
+        "repeats": repeats,
+        "wall_samples_s": walls,
+        "real_time_factor": {name: end / w for name, w in best.items()},
+        "airspeed_over_thesis": best[AIRSPEED_SCENARIO] / best[DEFAULT_SCENARIO],
+        "instrumented_wall_s": instrumented_s,
+        "instrumented_per_step_us": 1e6 * instrumented_s / steps,
+        "aero_blocks": aero,
+        "aero_us_per_step": sum(b["us_per_step"] for b in aero.values()),
+        "aero_percent": sum(b["percent"] for b in aero.values()),
+    }
+
+
+def wind_models_line(w: dict | None, t: dict) -> str:
+    """The airspeed-versus-thesis wind figures as lines of the report."""
+    if w is None:
+        return "wind models: not measured"
+    rtf = w["real_time_factor"]
+    blocks = ", ".join(f"{n} {b['us_per_step']:.1f} us" for n, b in w["aero_blocks"].items())
+    return (f"wind models, same process, best of {w['repeats']}: RTF {DEFAULT_SCENARIO} "
+            f"{rtf[DEFAULT_SCENARIO]:.2f}, {AIRSPEED_SCENARIO} {rtf[AIRSPEED_SCENARIO]:.2f}; "
+            f"wall ratio {w['airspeed_over_thesis']:.3f}   target <= "
+            f"{t['airspeed_over_thesis_max']:g}\n"
+            f"airspeed model's Python blocks per step (instrumented run, "
+            f"{w['instrumented_per_step_us']:.0f} us/step): {blocks}; total "
+            f"{w['aero_us_per_step']:.1f} us ({w['aero_percent']:.1f} % of the run)")
 
 
 def measure_fit(F_prio: np.ndarray, F_cali: np.ndarray, seed: int, repeats: int) -> dict:
@@ -526,6 +590,7 @@ def format_report(figures: dict) -> str:
         f"separation fit ({f['samples_prio']} prio + {f['samples_cali']} cali samples): "
         f"median {f['median_ms']:.1f} ms (min {f['min_ms']:.1f}) over {f['repeats']}",
         sweep_line(sw, t),
+        wind_models_line(figures.get("wind_models"), t),
         "",
         f"per {1e3 * figures['plant']['controller_period']:g} ms step: full "
         f"{p['per_step_us']['full']:.0f} us = floor {p['per_step_us']['floor']:.0f} us "
@@ -575,6 +640,7 @@ def run_bench(
                           fit_repeats)
         fit["synthetic"] = True
     sweep = measure_sweep(sweep_names, sweep_duration) if sweep else None
+    wind_models = measure_wind_models(duration, repeats=1 if quick else 3)
     scenario_obj = _load(scenario, duration, overrides)
     figures = {
         "scenario": scenario,
@@ -591,6 +657,7 @@ def run_bench(
         "profile": profile,
         "fit": fit,
         "sweep": sweep,
+        "wind_models": wind_models,
         "targets": TARGETS,
     }
     figures["met"] = {
@@ -599,6 +666,8 @@ def run_bench(
         "sweep_speedup": None if sweep is None
         else sweep["speedup_2_workers"] >= TARGETS["sweep_speedup_2_workers_min"],
         "peak_rss": run["peak_rss_mib"] < TARGETS["peak_rss_mib_max"],
+        "airspeed_over_thesis": wind_models["airspeed_over_thesis"]
+        <= TARGETS["airspeed_over_thesis_max"],
     }
     return figures
 

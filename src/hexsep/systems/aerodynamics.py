@@ -31,8 +31,6 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from hexsep.allocation import rotor_axes, rotor_positions
-from hexsep.kinematics import rotation_from_quaternion
-from hexsep.systems._cache import DeclareArrayCache
 
 
 def skew(p: np.ndarray) -> np.ndarray:
@@ -98,31 +96,62 @@ def make_aero_model(aero, hexarotor) -> AeroModel:
     return AeroModel(G, half, tuple(float(v) for v in aero.p_BCp))
 
 
-def aerodynamic_wrench(model: AeroModel, v_rel_B: np.ndarray, w_B: np.ndarray,
-                       rotor_speeds: np.ndarray) -> np.ndarray:
-    """(tau [N m], F [N]) in B about the CoM: body drag at Cp plus the six rotors' H-forces.
+def aerodynamic_wrench(model: AeroModel, v_rel_B, w_B, rotor_speeds) -> list[float]:
+    """(tau [N m], F [N]) in B about the CoM (6 floats): body drag at Cp plus rotor H-forces.
 
     ``v_rel_B`` is the air's velocity relative to the CoM [m/s], ``w_B`` the body's angular
-    velocity [rad/s], both in B; ``rotor_speeds`` [rad/s].
+    velocity [rad/s], both in B; ``rotor_speeds`` [rad/s], >= 0 (as the ``Rotors`` block
+    saturates them; the H-force scales with |w|). Floats except two small matrix products
+    (this runs every control step).
     """
-    y = np.concatenate([v_rel_B, w_B])
-    wrench = (np.abs(rotor_speeds) @ model.G).reshape(6, 6) @ y
-    vx, vy, vz = v_rel_B.tolist()
-    wx, wy, wz = w_B.tolist()
+    vx, vy, vz = v_rel_B[0], v_rel_B[1], v_rel_B[2]
+    wx, wy, wz = w_B[0], w_B[1], w_B[2]
     cx, cy, cz = model.p_BCp
-    vx, vy, vz = vx + cy * wz - cz * wy, vy + cz * wx - cx * wz, vz + cx * wy - cy * wx
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    ux, uy, uz = vx + cy * wz - cz * wy, vy + cz * wx - cx * wz, vz + cx * wy - cy * wx
+    speed = math.sqrt(ux * ux + uy * uy + uz * uz)
     kx, ky, kz = model.half_rho_CdA
-    fx, fy, fz = kx * speed * vx, ky * speed * vy, kz * speed * vz
-    wrench += (cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx, fx, fy, fz)
-    return wrench
+    fx, fy, fz = kx * speed * ux, ky * speed * uy, kz * speed * uz
+    tx, ty, tz, gx, gy, gz = ((rotor_speeds @ model.G).reshape(6, 6)
+                              @ np.array([vx, vy, vz, wx, wy, wz])).tolist()
+    return [tx + cy * fz - cz * fy, ty + cz * fx - cx * fz, tz + cx * fy - cy * fx,
+            gx + fx, gy + fy, gz + fz]
 
 
-def relative_airspeed(x: np.ndarray, v_wind_W: np.ndarray):
-    """(R_WB, v_rel_B, w_B): the air's velocity relative to the CoM and the angular velocity,
-    in B, from the 13-vector free-body state and the wind velocity in W."""
-    R_WB = rotation_from_quaternion(x[0:4])
-    return R_WB, (v_wind_W - x[10:13]) @ R_WB, x[7:10] @ R_WB
+def rotation_rows(q) -> tuple[float, ...]:
+    """R_WB as 9 floats, row by row, of the quaternion q = (w, x, y, z) (need not be unit)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    n = 2.0 / (w * w + x * x + y * y + z * z)
+    return (1 - n * (y * y + z * z), n * (x * y - w * z), n * (x * z + w * y),
+            n * (x * y + w * z), 1 - n * (x * x + z * z), n * (y * z - w * x),
+            n * (x * z - w * y), n * (y * z + w * x), 1 - n * (x * x + y * y))
+
+
+def relative_airspeed(x, v_wind_W):
+    """(R_WB rows, v_rel_B, w_B): the air's velocity relative to the CoM [m/s] and the angular
+    velocity [rad/s], in B, from the 13-vector free-body state and the wind velocity in W
+    (R_WB as :func:`rotation_rows`, the vectors as float tuples)."""
+    x = x.tolist() if isinstance(x, np.ndarray) else list(x)
+    R = r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_rows(x)
+    ux, uy, uz = v_wind_W[0] - x[10], v_wind_W[1] - x[11], v_wind_W[2] - x[12]
+    wx, wy, wz = x[7], x[8], x[9]
+    return (R,
+            (r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz,
+             r02 * ux + r12 * uy + r22 * uz),
+            (r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz,
+             r02 * wx + r12 * wy + r22 * wz))
+
+
+def aerodynamic_wrench_W(model: AeroModel, x, v_wind_W, rotor_speeds) -> tuple[list, list]:
+    """((tau_W, F_W), (tau_B, F_B)): :func:`aerodynamic_wrench` for the free-body state ``x`` and
+    the wind ``v_wind_W`` [m/s], in W and in B (6 floats each, torque first)."""
+    (r00, r01, r02, r10, r11, r12, r20, r21, r22), v_rel_B, w_B = relative_airspeed(
+        x, v_wind_W.tolist() if isinstance(v_wind_W, np.ndarray) else v_wind_W)
+    wrench_B = aerodynamic_wrench(model, v_rel_B, w_B, rotor_speeds)
+    tx, ty, tz, fx, fy, fz = wrench_B
+    wrench_W = [r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz,
+                r20 * tx + r21 * ty + r22 * tz, r00 * fx + r01 * fy + r02 * fz,
+                r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz]
+    return wrench_W, wrench_B
 
 
 class AerodynamicWrench(LeafSystem):
@@ -149,41 +178,35 @@ class AerodynamicWrench(LeafSystem):
     def __init__(self, *, aero, hexarotor, body_index):
         super().__init__()
         self._model = make_aero_model(aero, hexarotor)
-        self._body_index = body_index
         self._state = self.DeclareVectorInputPort("plant_state", 13)
         self._speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
         self._wind = self.DeclareVectorInputPort("v_wind_W", 3)
+        # A scratch force whose every field is rewritten on each call (not state): building
+        # a new ExternallyAppliedSpatialForce costs more than the aerodynamics.
+        self._applied = ExternallyAppliedSpatialForce()
+        self._applied.body_index = body_index
+        self._applied.p_BoBq_B = np.zeros(3)
         inputs = {self._state.ticket(), self._speeds.ticket(), self._wind.ticket()}
-        # (tau_W, F_W, tau_B, F_B), computed once per input change for every output.
-        self._wrench = DeclareArrayCache(self, "aero_wrench", 12, self._calc_wrench, inputs)
-        cached = {self._wrench.ticket()}
         self.DeclareAbstractOutputPort(
             "spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial_force, prerequisites_of_calc=cached)
-        self.DeclareVectorOutputPort(
-            "F_aero_W", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[3:6]),
-            prerequisites_of_calc=cached)
-        self.DeclareVectorOutputPort(
-            "F_aero_B", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[9:12]),
-            prerequisites_of_calc=cached)
-        self.DeclareVectorOutputPort(
-            "tau_aero_B", 3, lambda c, o: o.set_value(self._wrench.Eval(c)[6:9]),
-            prerequisites_of_calc=cached)
+            self._calc_spatial_force, prerequisites_of_calc=inputs)
+        # The logged outputs are read at 20 Hz; they recompute the wrench (no cache entry:
+        # the plant's input, read every step, is the only per-step reader).
+        for name, part, frame in [("F_aero_W", slice(3, 6), 0), ("F_aero_B", slice(3, 6), 1),
+                                  ("tau_aero_B", slice(0, 3), 1)]:
+            self.DeclareVectorOutputPort(
+                name, 3, lambda c, o, part=part, frame=frame: o.set_value(
+                    self._wrenches(c)[frame][part]),
+                prerequisites_of_calc=inputs)
         self.DeclareVectorOutputPort(
             "v_wind_W", 3, lambda c, o: o.set_value(self._wind.Eval(c)),
             prerequisites_of_calc={self._wind.ticket()})
 
-    def _calc_wrench(self, context) -> np.ndarray:
-        R_WB, v_rel_B, w_B = relative_airspeed(self._state.Eval(context), self._wind.Eval(context))
-        wrench_B = aerodynamic_wrench(self._model, v_rel_B, w_B, self._speeds.Eval(context))
-        tau_W = R_WB @ wrench_B[0:3]
-        F_W = R_WB @ wrench_B[3:6]
-        return np.concatenate([tau_W, F_W, wrench_B])
+    def _wrenches(self, context):
+        return aerodynamic_wrench_W(self._model, self._state.Eval(context),
+                                    self._wind.Eval(context), self._speeds.Eval(context))
 
     def _calc_spatial_force(self, context, output):
-        wrench = self._wrench.Eval(context)
-        applied = ExternallyAppliedSpatialForce()
-        applied.body_index = self._body_index
-        applied.p_BoBq_B = np.zeros(3)
-        applied.F_Bq_W = SpatialForce(wrench[0:3], wrench[3:6])
-        output.set_value([applied])
+        wrench_W, _ = self._wrenches(context)
+        self._applied.F_Bq_W = SpatialForce(np.array(wrench_W))
+        output.set_value([self._applied])

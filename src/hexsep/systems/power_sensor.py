@@ -40,7 +40,7 @@ def induced_velocity(v_h: float, v_z: float, v_xy: float) -> float:
         return 0.0
     h4 = v_h**4
     lo, hi = 0.0, v_h + abs(v_z)
-    v = hi
+    v = min(v_h, hi)
     for _ in range(60):
         d = v - v_z
         f = v * v * (v_xy * v_xy + d * d) - h4
@@ -111,7 +111,7 @@ class RotorPowerSensor(LeafSystem):
         """P_i [W] without noise."""
         _, v_rel_B, w_B = relative_airspeed(self._state.Eval(context), self._wind.Eval(context))
         speeds = self._speeds.Eval(context)
-        v_hubs = v_rel_B + np.cross(self._positions, w_B)
+        v_hubs = np.asarray(v_rel_B) + np.cross(self._positions, w_B)
         return np.array([rotor_power(speeds[i], v_hubs[i], self._axes[i], **self._kwargs)
                          for i in range(6)])
 

@@ -70,8 +70,8 @@ def wind_velocity(t: float, turbulence_uvw, wind) -> np.ndarray:
     """v_w(t) [m/s] in W of ``WindParams`` ``wind`` with the turbulence (u, v, w) [m/s]."""
     V, psi = mean_wind(t, wind.speed, wind.angle_deg, wind.schedule)
     c, s = math.cos(math.radians(psi)), math.sin(math.radians(psi))
-    u, v, w = (float(a) for a in turbulence_uvw)
-    gx, gy, gz = gust_velocity(t, wind.gusts)
+    u, v, w = turbulence_uvw[0], turbulence_uvw[1], turbulence_uvw[2]
+    gx, gy, gz = gust_velocity(t, wind.gusts) if wind.gusts else (0.0, 0.0, 0.0)
     return np.array([(V + u) * c - v * s + gx, (V + u) * s + v * c + gy, w + gz])
 
 
@@ -92,8 +92,8 @@ class WindVelocity(LeafSystem):
         self._turbulence = self.DeclareVectorInputPort("turbulence_uvw", 3)
         self.DeclareVectorOutputPort(
             "v_wind_W", 3,
-            lambda c, o: o.set_value(wind_velocity(c.get_time(), self._turbulence.Eval(c),
-                                                   self._wind)),
+            lambda c, o: o.set_value(wind_velocity(
+                c.get_time(), self._turbulence.Eval(c).tolist(), self._wind)),
             prerequisites_of_calc={self.time_ticket(), self._turbulence.ticket()})
 
 
