@@ -25,10 +25,24 @@ from pydrake.systems.framework import LeafSystem
 
 from hexsep.allocation import rotor_axes, rotor_positions
 from hexsep.systems.aerodynamics import relative_airspeed
-from hexsep.systems.wind import wind_noise
+from hexsep.systems.wind import _philox
 
 POWER_NOISE_KEY = 0x5EED_0009
 """Mixed into the scenario seed so the telemetry noise is independent of the thesis wind noise."""
+
+
+def telemetry_noise(key: int, k: int, n: int) -> np.ndarray:
+    """n standard normals for telemetry sample k: Philox keyed by ``key``, counter k (a pure
+    function of (key, k), as :func:`hexsep.systems.wind.wind_noise`)."""
+    bit_generator, generator = _philox(key)
+    bit_generator.state = {
+        "bit_generator": "Philox",
+        "state": {"counter": np.array([int(k), 0, 0, 0], dtype=np.uint64),
+                  "key": np.array([key, 0], dtype=np.uint64)},
+        "buffer": np.zeros(4, dtype=np.uint64), "buffer_pos": 4, "has_uint32": 0,
+        "uinteger": 0,
+    }
+    return generator.standard_normal(n)
 
 
 def induced_velocity(v_h: float, v_z: float, v_xy: float) -> float:
@@ -44,7 +58,7 @@ def induced_velocity(v_h: float, v_z: float, v_xy: float) -> float:
     for _ in range(60):
         d = v - v_z
         f = v * v * (v_xy * v_xy + d * d) - h4
-        if abs(f) <= 1e-12 * h4:
+        if abs(f) <= 1e-10 * h4:
             break
         if f > 0.0:
             hi = v
@@ -67,8 +81,8 @@ def rotor_power(rotor_speed: float, v_rel_P_B: np.ndarray, axis_B: np.ndarray, *
                 thrust_ratio: float, k_z: float, air_density: float, rotor_radius: float,
                 k_p: float) -> float:
     """P_i [W] of one rotor from momentum theory with its axial and in-plane inflow."""
-    vx, vy, vz = (float(c) for c in v_rel_P_B)
-    nx, ny, nz = (float(c) for c in axis_B)
+    vx, vy, vz = v_rel_P_B[0], v_rel_P_B[1], v_rel_P_B[2]
+    nx, ny, nz = axis_B[0], axis_B[1], axis_B[2]
     v_z = nx * vx + ny * vy + nz * vz
     v_xy = math.sqrt(max(0.0, vx * vx + vy * vy + vz * vz - v_z * v_z))
     w = abs(rotor_speed)
@@ -92,8 +106,8 @@ class RotorPowerSensor(LeafSystem):
 
     def __init__(self, *, aero, hexarotor, seed: int):
         super().__init__()
-        self._positions = rotor_positions(hexarotor.arm_length)
-        self._axes = rotor_axes(math.radians(hexarotor.tilt_deg))
+        self._positions = rotor_positions(hexarotor.arm_length).tolist()
+        self._axes = rotor_axes(math.radians(hexarotor.tilt_deg)).tolist()
         self._kwargs = dict(
             thrust_ratio=hexarotor.thrust_ratio, k_z=aero.rotor_inflow_drag,
             air_density=aero.air_density, rotor_radius=aero.rotor_radius,
@@ -109,15 +123,19 @@ class RotorPowerSensor(LeafSystem):
 
     def true_power(self, context) -> np.ndarray:
         """P_i [W] without noise."""
-        _, v_rel_B, w_B = relative_airspeed(self._state.Eval(context), self._wind.Eval(context))
-        speeds = self._speeds.Eval(context)
-        v_hubs = np.asarray(v_rel_B) + np.cross(self._positions, w_B)
-        return np.array([rotor_power(speeds[i], v_hubs[i], self._axes[i], **self._kwargs)
-                         for i in range(6)])
+        _, v_rel_B, w_B = relative_airspeed(self._state.Eval(context),
+                                            self._wind.Eval(context).tolist())
+        speeds = self._speeds.Eval(context).tolist()
+        vx, vy, vz = v_rel_B
+        wx, wy, wz = w_B
+        return np.array([  # hub airspeed v_rel + p x w, p = (px, py, pz)
+            rotor_power(speeds[i], (vx + py * wz - pz * wy, vy + pz * wx - px * wz,
+                                    vz + px * wy - py * wx), self._axes[i], **self._kwargs)
+            for i, (px, py, pz) in enumerate(self._positions)])
 
     def _calc_power(self, context, output):
         power = self.true_power(context)
         if self._noise > 0.0:
             k = math.floor(context.get_time() / self._period + 1e-9)
-            power += self._noise * np.array([wind_noise(self._key, 6 * k + i) for i in range(6)])
+            power += self._noise * telemetry_noise(self._key, k, 6)
         output.set_value(power)
