@@ -71,7 +71,8 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
            "methods": {}, "similarity": None, "chosen_ic": None, "converged": None,
            "wind_ic_corr": None, "picks_wind": None, "chosen_inte_corr": None,
            "wind_angle": None,
-           "model_error": False, "tether": False, "diverged": None}
+           "model_error": False, "tether": False, "diverged": None,
+           "airspeed": False, "aero": None}
     try:
         summary = json.loads((run_dir / "summary.json").read_text())
         scenario = LoadScenario(filename=run_dir / "scenario.yaml")
@@ -79,7 +80,10 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
         if not row["error"]:
             row.update(status="failed", error=f"no readable results: {e}")
         return row
-    row["wind_angle"] = scenario.wind.angle_deg if scenario.wind.enabled else None
+    row["airspeed"] = scenario.wind.enabled and scenario.wind.model == "airspeed"
+    # The thesis's findings and figures concern eq. 4.4's wind only: airspeed rows get no angle.
+    row["wind_angle"] = (scenario.wind.angle_deg if scenario.wind.enabled
+                         and not row["airspeed"] else None)
     row["model_error"] = scenario.controller_tilt_deg != scenario.hexarotor.tilt_deg
     row["tether"] = scenario.tether.enabled
     row["diverged"] = summary.get("diverged")
@@ -91,6 +95,8 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
         row["raw"] = metrics["rmse_raw"]
         row["separated"] = metrics["rmse_separated"]
         row["methods"] = {k: v for k, v in summary.get("methods", {}).items() if "total" in v}
+    if row["airspeed"] and row["raw"]:
+        row["aero"] = aero_figures(read_series(run_dir / "timeseries.csv"))
     diagnostics = summary.get("separation", {}).get("diagnostics")
     if diagnostics:
         row["similarity"] = diagnostics["similarity"]
@@ -102,6 +108,55 @@ def collect_row(run_dir: Path, record: dict | None = None) -> dict:
         row["chosen_inte_corr"] = chosen_ic_interaction_correlations(
             series, diagnostics["W"], diagnostics["mu"], diagnostics["chosen_ic"])
     return row
+
+
+def aero_figures(series: dict) -> dict:
+    """What the airspeed wind did over hover (phase 0 after take-off) and state-3: the mean
+    and standard deviation of |F_aero| [N] and the RMS of tau_aero [N m] (body frame)."""
+    phase = np.asarray(series["phase"])
+    t = np.asarray(series["t"])
+    F = np.linalg.norm(np.asarray(series["F_aero"]), axis=1)
+    tau = np.linalg.norm(np.asarray(series["tau_aero"]), axis=1)
+    out = {}
+    for name, mask in [("hover", (phase == 0) & (t >= 8.0)), ("interaction", phase == 2)]:
+        if mask.any():
+            out[name] = {"F_mean": float(F[mask].mean()), "F_std": float(F[mask].std()),
+                         "tau_rms": float(np.sqrt(np.mean(tau[mask] ** 2)))}
+    return out
+
+
+def _force(aero: dict, phase: str) -> str:
+    a = aero.get(phase)
+    return "" if a is None else f"{a['F_mean']:.2f} ± {a['F_std']:.2f}"
+
+
+def airspeed_lines(rows: list[dict]) -> list[str]:
+    """The airspeed-wind scenarios (issue 9): raw, hover_baseline, thesis and centred errors."""
+    picked = [r for r in rows if r.get("airspeed") and r["raw"]]
+    if not picked:
+        return []
+    names = ("hover_baseline", "thesis", "centred")
+    lines = ["", "## Airspeed wind scenarios", "",
+             "Wind as a velocity field pushing through the airspeed (body and rotor drag, "
+             "docs/aerodynamics.md). Total RMSE [N] over state-3 of the raw observer and of "
+             "each method refitted on the run's own samples; |F_aero| [N] mean and std and "
+             "the RMS of |tau_aero| [N m] in hover (8 s to calibration) and in state-3.", "",
+             "| scenario | raw | " + " | ".join(names) + " | hover |F_aero| | state-3 "
+             "|F_aero| | state-3 tau_aero RMS |",
+             "|---|---|" + "---|" * len(names) + "---|---|---|"]
+    for r in picked:
+        cells = [_cell(r["methods"], m, "total") if m in r["methods"] else "" for m in names]
+        aero = r["aero"] or {}
+        tau = aero.get("interaction", {}).get("tau_rms")
+        lines.append(f"| {r['name']} | {r['raw']['total']:.3f} | " + " | ".join(cells)
+                     + f" | {_force(aero, 'hover')} | {_force(aero, 'interaction')} | "
+                     + ("" if tau is None else f"{tau:.3f}") + " |")
+    best = {r["name"]: min(((m, r["methods"][m]["total"]) for m in names
+                            if "total" in r["methods"].get(m, {})), key=lambda kv: kv[1],
+                           default=(None, None)) for r in picked}
+    lines += ["", "Lowest of the three per scenario: " + ", ".join(
+        f"{n} `{m}` {v:.3f} N" for n, (m, v) in best.items() if m) + "."]
+    return lines
 
 
 def collect_rows(out_dir: Path, records: list[dict]) -> list[dict]:
@@ -305,6 +360,7 @@ def render_report(rows: list[dict], figures: list[Path]) -> str:
                      for m in methods]
             lines.append(f"| {r['name']} | {r['raw']['total']:.3f} | " + " | ".join(cells) + " |")
         lines += [""] + method_lines(rows)
+    lines += airspeed_lines(rows)
     lines += ["", "## Findings of the thesis (SPEC §6)", ""]
     found = findings(rows)
     if not found:

@@ -20,7 +20,8 @@ AXIS_LABELS = ("x", "y", "z", "total")
 
 
 def _fitted(rows: list[dict]) -> list[dict]:
-    return [r for r in rows if r.get("raw")]
+    """Rows with results, of the thesis's wind model (the figures are the thesis's)."""
+    return [r for r in rows if r.get("raw") and not r.get("airspeed")]
 
 
 def wind_rows(rows: list[dict]) -> list[dict]:
