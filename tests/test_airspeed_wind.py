@@ -78,3 +78,23 @@ def test_airspeed_run_logs_its_truth_and_is_bit_reproducible(tmp_path):
     other = Simulate(LoadScenario("turbulence_moderate", overrides=[*overrides, "{seed: 3}"]),
                      plots=False)
     assert np.abs(other.series["v_wind_W"] - series["v_wind_W"]).max() > 0.1
+
+
+def test_meshcat_draws_the_wind_velocity_arrow():
+    from pydrake.geometry import Meshcat
+    from pydrake.systems.analysis import Simulator
+
+    from hexsep.diagram import MakeClosedLoop
+    from hexsep.visualization import VELOCITY_SCALE, arrow_pose
+
+    meshcat = Meshcat()
+    loop = MakeClosedLoop(LoadScenario("gust_45", overrides=["{duration: 0.1}"]),
+                          meshcat=meshcat)
+    simulator = Simulator(loop.diagram)
+    loop.SeedContext(simulator.get_mutable_context())
+    simulator.AdvanceTo(0.1)
+    assert meshcat.HasPath("/hexsep/forces/wind_velocity/head")
+    X, length = arrow_pose(np.zeros(3), np.array([1.9 * 0.5**0.5, 1.9 * 0.5**0.5, 0.0]),
+                           VELOCITY_SCALE)
+    assert length == pytest.approx(1.9 * VELOCITY_SCALE)
+    np.testing.assert_allclose(X.rotation().col(2), [0.5**0.5, 0.5**0.5, 0.0], atol=1e-12)

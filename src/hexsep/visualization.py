@@ -11,14 +11,18 @@ from pydrake.systems.framework import LeafSystem
 from hexsep.kinematics import unpack_state
 
 ARROW_SCALE = 0.4  # [m/N] arrow length per newton
+VELOCITY_SCALE = 0.25  # [m/(m/s)] arrow length per m/s of wind velocity
 ARROWS = {  # name -> (colour, shaft radius [m]); each arrow starts at the body origin
     "wind": (Rgba(0.1, 0.5, 1.0, 1.0), 0.03),  # thick, so the observed arrow shows inside it
     "observed": (Rgba(1.0, 0.5, 0.0, 1.0), 0.015),
+    "wind_velocity": (Rgba(0.7, 0.95, 1.0, 0.7), 0.008),  # v_wind_W (zero in the thesis model)
 }
 
 
-def arrow_pose(p_WB: np.ndarray, F_W: np.ndarray) -> tuple[RigidTransform, float]:
-    """(X_WA, length [m]): a frame at p_WB whose +z points along F_W, and the arrow length."""
+def arrow_pose(p_WB: np.ndarray, F_W: np.ndarray,
+               scale: float = ARROW_SCALE) -> tuple[RigidTransform, float]:
+    """(X_WA, length [m]): a frame at p_WB whose +z points along F_W, and the arrow length
+    (``scale`` per unit of F_W)."""
     magnitude = float(np.linalg.norm(F_W))
     if magnitude < 1e-9:
         return RigidTransform(p_WB), 0.0
@@ -27,11 +31,11 @@ def arrow_pose(p_WB: np.ndarray, F_W: np.ndarray) -> tuple[RigidTransform, float
     x = np.cross(helper, z)
     x /= np.linalg.norm(x)
     R = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
-    return RigidTransform(R, p_WB), ARROW_SCALE * magnitude
+    return RigidTransform(R, p_WB), scale * magnitude
 
 
 class ForceArrows(LeafSystem):
-    """Draws the wind force and the observed force as arrows at the body, in Meshcat.
+    """Draws the wind force, the observed force and the wind velocity as arrows at the body.
 
     Publishes every ``period``; while Meshcat records, the arrows are recorded too.
 
@@ -41,6 +45,7 @@ class ForceArrows(LeafSystem):
         - plant_state
         - F_aero_W
         - F_obse_B
+        - v_wind_W
     """
 
     def __init__(self, meshcat, *, period: float = 1 / 30, prefix: str = "/hexsep/forces"):
@@ -50,6 +55,7 @@ class ForceArrows(LeafSystem):
         self._state = self.DeclareVectorInputPort("plant_state", 13)
         self._wind = self.DeclareVectorInputPort("F_aero_W", 3)
         self._observed = self.DeclareVectorInputPort("F_obse_B", 3)
+        self._velocity = self.DeclareVectorInputPort("v_wind_W", 3)
         for name, (color, radius) in ARROWS.items():
             path = f"{prefix}/{name}/scaled"
             meshcat.SetObject(f"{path}/shaft", Cylinder(radius, 1.0), color)
@@ -60,10 +66,12 @@ class ForceArrows(LeafSystem):
 
     def _publish(self, context):
         R_WB, p_WB, _, _ = unpack_state(self._state.Eval(context))
-        forces = {"wind": self._wind.Eval(context), "observed": R_WB @ self._observed.Eval(context)}
+        forces = {"wind": self._wind.Eval(context), "observed": R_WB @ self._observed.Eval(context),
+                  "wind_velocity": self._velocity.Eval(context)}
         t = context.get_time()
         for name, F_W in forces.items():
-            X_WA, length = arrow_pose(p_WB, F_W)
+            X_WA, length = arrow_pose(
+                p_WB, F_W, VELOCITY_SCALE if name == "wind_velocity" else ARROW_SCALE)
             base = f"{self._prefix}/{name}"
             self._meshcat.SetTransform(base, X_WA, t)
             self._meshcat.SetProperty(f"{base}/scaled", "scale", [1.0, 1.0, max(length, 1e-4)], t)
@@ -94,6 +102,10 @@ def AddVisualization(builder, hexarotor, *, meshcat) -> list:
     builder.Connect(
         builder.GetSubsystemByName("observer").GetOutputPort("force_hat"),
         arrows.GetInputPort("F_obse_B"),
+    )
+    builder.Connect(
+        builder.GetSubsystemByName("wind").GetOutputPort("v_wind_W"),
+        arrows.GetInputPort("v_wind_W"),
     )
     meshcat.SetCameraPose([-3.0, -2.5, 2.0], [0.0, 1.5, 0.5])  # take-off point and wall
     return [visualizer, contact, arrows]
