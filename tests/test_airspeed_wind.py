@@ -23,6 +23,7 @@ AIRSPEED = "{wind: {enabled: true, model: airspeed, speed: 2.0}}"
     ("{wind: {turbulence: {level: light, length_scale: [10.0, 10.0, -3.0]}}}",
      r"wind\.turbulence\.length_scale"),
     ("{wind: {turbulence: {level: light, altitude: 0.0}}}", r"wind\.turbulence\.altitude"),
+    ("{wind: {turbulence: {level: light, w20_scale: -1.0}}}", r"wind\.turbulence\.w20_scale"),
     ("{wind: {turbulence: {level: light, sample_period: 0.0}}}",
      r"wind\.turbulence\.sample_period"),
     ("{wind: {speed: 0.0, turbulence: {level: light}}}", r"wind\.turbulence needs"),
@@ -56,7 +57,14 @@ def test_thesis_model_logs_zero_torque_and_wind_velocity(wind_45_run):
     series = wind_45_run.series
     np.testing.assert_array_equal(series["tau_aero"], 0.0)
     np.testing.assert_array_equal(series["v_wind_W"], 0.0)
-    assert series["rotor_power"].shape[1] == 6 and series["rotor_power"].min() > 30.0
+    # In hover, still air: every rotor's power is the moment model's shaft power k_m w^3
+    # (plus 0.5 W of telemetry noise), by the choice of the profile power.
+    t = series["t"]
+    hover = (t >= 10.0) & (t < 18.0)
+    P = series["rotor_power"][hover]
+    expected = 1.6e-7 * series["rotor_speeds"][hover] ** 3
+    np.testing.assert_allclose(P.mean(axis=0), expected.mean(axis=0), rtol=0.01)
+    assert 0.3 < (P - expected).std() < 0.7
 
 
 def test_airspeed_run_logs_its_truth_and_is_bit_reproducible(tmp_path):

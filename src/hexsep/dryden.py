@@ -150,7 +150,7 @@ def turbulence_parameters(turbulence, mean_speed: float):
     elif turbulence.level == "custom":
         w20 = turbulence.w20
     else:
-        w20 = level_w20(turbulence.level)
+        w20 = level_w20(turbulence.level) * turbulence.w20_scale
     sigmas = (list(turbulence.sigma) if turbulence.sigma
               else list(low_altitude_intensities(turbulence.altitude, w20)))
     if turbulence.level == "none":

@@ -86,12 +86,13 @@ class TurbulenceParams:
     """Dryden turbulence, MIL-F-8785C low-altitude form (``hexsep.dryden``, docs/aerodynamics.md).
 
     ``level`` light / moderate / severe sets the wind at 6 m (20 ft) W20 = 15 / 30 / 45 kt as
-    the standard does; ``custom`` takes ``w20``. ``sigma`` and ``length_scale`` (3 each, for
+    the standard does, times ``w20_scale``; ``custom`` takes ``w20``. ``sigma`` and ``length_scale`` (3 each, for
     u along the mean wind, v across it, w up) override the standard's values when given.
     """
 
     level: str = "none"  # none | light | moderate | severe | custom
     w20: float = 0.0  # [m/s] W20 for level custom
+    w20_scale: float = 1.0  # [-] multiplies the level's W20 (light/moderate/severe only)
     altitude: float = 1.0  # [m] height above ground for the formulas (clipped to 10 ft = 3.048 m)
     airspeed: float = 0.0  # [m/s] V of the forming filters; 0 = the mean wind speed at t = 0
     sample_period: float = 0.01  # [s] of the RandomSource and the discrete filters
@@ -268,7 +269,7 @@ def validate_turbulence(t: TurbulenceParams, prefix: str = "wind.turbulence") ->
     if t.level not in TURBULENCE_LEVELS:
         raise ConfigError(
             f"{prefix}.level must be one of {', '.join(TURBULENCE_LEVELS)}, got {t.level!r}")
-    _check_non_negative(t, ["w20", "airspeed"], prefix)
+    _check_non_negative(t, ["w20", "w20_scale", "airspeed"], prefix)
     _check_positive(t, ["altitude", "sample_period"], prefix)
     if t.level == "custom" and not t.w20 > 0 and not t.sigma:
         raise ConfigError(f"{prefix}.w20 must be > 0 [m/s] for level custom, got {t.w20}")
