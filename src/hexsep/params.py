@@ -86,8 +86,9 @@ class TurbulenceParams:
     """Dryden turbulence, MIL-F-8785C low-altitude form (``hexsep.dryden``, docs/aerodynamics.md).
 
     ``level`` light / moderate / severe sets the wind at 6 m (20 ft) W20 = 15 / 30 / 45 kt as
-    the standard does, times ``w20_scale``; ``custom`` takes ``w20``. ``sigma`` and ``length_scale`` (3 each, for
-    u along the mean wind, v across it, w up) override the standard's values when given.
+    the standard does, times ``w20_scale``; ``custom`` takes ``w20``. ``sigma`` and
+    ``length_scale`` (3 each, for u along the mean wind, v across it, w up) override the
+    standard's values when given.
     """
 
     level: str = "none"  # none | light | moderate | severe | custom

@@ -6,9 +6,10 @@ d(psi) = (cos psi, sin psi, 0). The mean speed V and direction psi start at
 ``wind.speed``, ``wind.angle_deg`` and follow ``wind.schedule`` (steps and linear ramps).
 Dryden turbulence (u along the mean wind, v to its left, w up; :mod:`hexsep.dryden`) runs in
 Drake C++: a ``RandomSource`` of 5 standard normals every ``sample_period`` drives a discrete
-``LinearSystem``, the exact sampling of the MIL-F-8785C forming filters, started in its
-stationary distribution. The filters use one airspeed (``turbulence.airspeed``, or the mean
-speed at t = 0) for the whole run: a speed schedule does not retune them.
+``LinearSystem`` (or ``AffineSystem``), the exact sampling of the MIL-F-8785C forming
+filters, started in its stationary distribution. The filters use one airspeed
+(``turbulence.airspeed``, or the mean speed at t = 0) for the whole run: a speed schedule
+does not retune them.
 Gusts: 1-cosine build-up over ``length``, ``hold`` at the peak, mirror-image decay.
 """
 
@@ -19,7 +20,13 @@ import math
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, RandomSource
+from pydrake.systems.primitives import (
+    AffineSystem,
+    ConstantVectorSource,
+    Demultiplexer,
+    LinearSystem,
+    RandomSource,
+)
 
 from hexsep.dryden import discrete_dryden, matrix_square_root, turbulence_parameters
 
@@ -104,12 +111,21 @@ def turbulence_initial_state(covariance: np.ndarray, seed: int) -> np.ndarray:
     return matrix_square_root(covariance) @ e
 
 
-class WindField(Diagram):
-    """v_w(t) in W: ``RandomSource`` -> Dryden ``LinearSystem`` (C++) -> ``WindVelocity``.
+def wind_axes_to_world(angle_deg: float) -> np.ndarray:
+    """R_z(psi): turbulence (u, v, w) in the wind axes to W, for a mean wind towards psi [deg]."""
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    Without turbulence the filter is replaced by a zero source. Call :meth:`SeedContext` on
-    a new context: Drake's ``RandomSource`` otherwise takes its seed from a process-global
-    counter.
+
+class WindField(Diagram):
+    """v_w(t) in W: ``RandomSource`` -> Dryden filter (C++) -> mean wind, schedule, gusts.
+
+    A steady mean wind without gusts is folded into the filter, all C++: an ``AffineSystem``
+    whose outputs are v_w = V d + R_z(psi) C x and (u, v, w) = C x. With a schedule or gusts
+    the filter is a ``LinearSystem`` feeding the Python ``WindVelocity``. Without turbulence
+    the filter is a zero source (a steady wind is then a ``ConstantVectorSource``). Call
+    :meth:`SeedContext` on a new context: Drake's ``RandomSource`` otherwise takes its seed
+    from a process-global counter.
 
     .. pydrake_system::
         name: WindField
@@ -122,23 +138,42 @@ class WindField(Diagram):
         super().__init__()
         self._seed = int(seed)
         builder = DiagramBuilder()
-        velocity = builder.AddNamedSystem("wind_velocity", WindVelocity(wind))
         sigmas, lengths, airspeed = turbulence_parameters(wind.turbulence, wind.speed)
+        steady = not wind.schedule and not wind.gusts
+        mean_W = wind.speed * wind_axes_to_world(wind.angle_deg)[:, 0]
         self._noise = None
         if wind.turbulence.level != "none" and max(sigmas) > 0:
             period = wind.turbulence.sample_period
             A_d, B_d, C, D, P = discrete_dryden(sigmas, lengths, airspeed, period)
             self._noise = builder.AddNamedSystem(
                 "turbulence_noise", RandomSource(RandomDistribution.kGaussian, 5, period))
-            dryden = builder.AddNamedSystem("dryden", LinearSystem(A_d, B_d, C, D, period))
-            dryden.configure_default_state(turbulence_initial_state(P, seed))
+            x0 = turbulence_initial_state(P, seed)
+            if steady:
+                R = wind_axes_to_world(wind.angle_deg)
+                dryden = builder.AddNamedSystem("dryden", AffineSystem(
+                    A=A_d, B=B_d, f0=np.zeros(5), C=np.vstack([R @ C, C]),
+                    D=np.zeros((6, 5)), y0=np.concatenate([mean_W, np.zeros(3)]),
+                    time_period=period))
+            else:
+                dryden = builder.AddNamedSystem("dryden", LinearSystem(A_d, B_d, C, D, period))
+            dryden.configure_default_state(x0)
             builder.Connect(self._noise.get_output_port(), dryden.get_input_port())
             turbulence = dryden.get_output_port()
         else:
             turbulence = builder.AddNamedSystem(
                 "no_turbulence", ConstantVectorSource(np.zeros(3))).get_output_port()
-        builder.Connect(turbulence, velocity.GetInputPort("turbulence_uvw"))
-        builder.ExportOutput(velocity.GetOutputPort("v_wind_W"), "v_wind_W")
+        if steady and self._noise is not None:
+            split = builder.AddNamedSystem("split", Demultiplexer([3, 3]))
+            builder.Connect(turbulence, split.get_input_port())
+            velocity, turbulence = split.get_output_port(0), split.get_output_port(1)
+        elif steady:
+            velocity = builder.AddNamedSystem(
+                "mean_wind", ConstantVectorSource(mean_W)).get_output_port()
+        else:
+            python = builder.AddNamedSystem("wind_velocity", WindVelocity(wind))
+            builder.Connect(turbulence, python.GetInputPort("turbulence_uvw"))
+            velocity = python.GetOutputPort("v_wind_W")
+        builder.ExportOutput(velocity, "v_wind_W")
         builder.ExportOutput(turbulence, "turbulence_uvw")
         builder.BuildInto(self)
         self.sigmas, self.lengths, self.airspeed = sigmas, lengths, airspeed
