@@ -431,10 +431,39 @@ def measure_profile(
     }
 
 
+def interleaved_walls(scenarios: dict, end: float, slice_s: float = 1.0) -> dict[str, float]:
+    """Wall time [s] of each scenario's bare ``AdvanceTo(end)``, run side by side in this
+    process in ``slice_s`` slices, the order reversed every slice (so a change of the
+    machine's load falls on all of them alike)."""
+    from pydrake.systems.analysis import Simulator
+
+    from hexsep.diagram import MakeClosedLoop
+
+    simulators = {}
+    for name, scenario in scenarios.items():
+        loop = MakeClosedLoop(scenario)
+        simulator = Simulator(loop.diagram)
+        loop.SeedContext(simulator.get_mutable_context())
+        simulator.Initialize()
+        simulators[name] = (loop, simulator)
+    walls = dict.fromkeys(scenarios, 0.0)
+    order = list(scenarios)
+    t = 0.0
+    while t < end - 1e-9:
+        t = min(t + slice_s, end)
+        for name in order:
+            start = time.perf_counter()
+            simulators[name][1].AdvanceTo(t)
+            walls[name] += time.perf_counter() - start
+        order.reverse()
+    return walls
+
+
 def measure_wind_models(duration: float | None, repeats: int = 2) -> dict:
     """Real-time factors of DEFAULT_SCENARIO (thesis wind) and AIRSPEED_SCENARIO (airspeed
-    model, Dryden turbulence), alternately in this process (best of ``repeats``, bare
-    ``AdvanceTo``), and the airspeed model's Python blocks per step from an instrumented run."""
+    model, Dryden turbulence), side by side in this process (:func:`interleaved_walls`, best
+    of ``repeats``, bare ``AdvanceTo``), and the airspeed model's Python blocks per step from
+    an instrumented run."""
     from pydrake.systems.analysis import Simulator
 
     from hexsep.diagram import MakeClosedLoop
@@ -444,8 +473,9 @@ def measure_wind_models(duration: float | None, repeats: int = 2) -> dict:
     end = MakeClosedLoop(thesis).end_time()
     walls = {DEFAULT_SCENARIO: [], AIRSPEED_SCENARIO: []}
     for _ in range(repeats):
-        walls[DEFAULT_SCENARIO].append(run_full(thesis, end))
-        walls[AIRSPEED_SCENARIO].append(run_full(airspeed, end))
+        for name, wall in interleaved_walls({DEFAULT_SCENARIO: thesis,
+                                             AIRSPEED_SCENARIO: airspeed}, end).items():
+            walls[name].append(wall)
     profile = BlockProfile()
     with InstrumentLeafSystems(profile):
         loop = MakeClosedLoop(airspeed)
@@ -481,8 +511,9 @@ def wind_models_line(w: dict | None, t: dict) -> str:
         return "wind models: not measured"
     rtf = w["real_time_factor"]
     blocks = ", ".join(f"{n} {b['us_per_step']:.1f} us" for n, b in w["aero_blocks"].items())
-    return (f"wind models, same process, best of {w['repeats']}: RTF {DEFAULT_SCENARIO} "
-            f"{rtf[DEFAULT_SCENARIO]:.2f}, {AIRSPEED_SCENARIO} {rtf[AIRSPEED_SCENARIO]:.2f}; "
+    return (f"wind models, interleaved in 1 s slices, best of {w['repeats']}: RTF "
+            f"{DEFAULT_SCENARIO} {rtf[DEFAULT_SCENARIO]:.2f}, "
+            f"{AIRSPEED_SCENARIO} {rtf[AIRSPEED_SCENARIO]:.2f}; "
             f"wall ratio {w['airspeed_over_thesis']:.3f}   target <= "
             f"{t['airspeed_over_thesis_max']:g}\n"
             f"airspeed model's Python blocks per step (instrumented run, "
