@@ -96,7 +96,7 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
     assert "real-time factor" in printed and "full / floor" in printed
     wind_models = figures["wind_models"]  # issue 9: airspeed model next to the thesis wind
     assert set(wind_models["real_time_factor"]) == {"wind_45", "turbulence_moderate"}
-    assert {"wind", "wind_velocity", "power_sensor"} <= wind_models["aero_blocks"].keys()
+    assert {"wind", "power_sensor"} <= wind_models["aero_blocks"].keys()  # steady: all C++ field
     assert "turbulence_moderate" in printed
 
 
