@@ -106,3 +106,16 @@ def test_meshcat_draws_the_wind_velocity_arrow():
                            VELOCITY_SCALE)
     assert length == pytest.approx(1.9 * VELOCITY_SCALE)
     np.testing.assert_allclose(X.rotation().col(2), [0.5**0.5, 0.5**0.5, 0.0], atol=1e-12)
+
+
+def test_the_plant_feels_the_aerodynamic_wrench():
+    """In hover in a steady 1.9 m/s wind, the observer (independent of the aerodynamics code)
+    sees the logged aerodynamic force: about 2.04 N along the wind, in B."""
+    run = Simulate(LoadScenario("wind_shift", overrides=["{duration: 16.0}"]), plots=False)
+    s = run.series
+    hover = s["t"] >= 12.0
+    F_aero = s["F_aero"][hover].mean(axis=0)
+    np.testing.assert_allclose(s["F_obse"][hover].mean(axis=0), F_aero, atol=0.05)
+    assert np.linalg.norm(F_aero) == pytest.approx(2.04, abs=0.05)
+    np.testing.assert_allclose(s["v_wind_W"][hover], np.tile([1.9 * 0.5**0.5] * 2 + [0.0],
+                                                             (hover.sum(), 1)), atol=1e-12)
