@@ -120,6 +120,10 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert f"real-time factor (Simulate, fresh process): {run['real_time_factor']:.2f}" in printed
     assert f"full / floor: {profile['full_over_floor']:.2f}" in printed
+    wind_models = figures["wind_models"]  # issue 9: airspeed model next to the thesis wind
+    assert set(wind_models["real_time_factor"]) == {"wind_45", "turbulence_moderate"}
+    assert {"wind", "power_sensor"} <= wind_models["aero_blocks"].keys()  # steady: all C++ field
+    assert "turbulence_moderate" in printed
 
 
 def _push(force: float, tangential: float, plant_config) -> tuple[float, np.ndarray, np.ndarray]:
