@@ -1,4 +1,5 @@
-"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep bench``."""
+"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep bench``, ``hexsep separate``,
+``hexsep to-bag``."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ def _add_simulate(sub) -> None:
     p.add_argument("--no-record", action="store_true", help="do not write a Meshcat recording")
     p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--bag", type=Path, help="also write the run as a ROS 2 bag (hexsep to-bag)")
 
 
 def _simulate(args) -> int:
@@ -36,6 +38,8 @@ def _simulate(args) -> int:
             raise ConfigError(f"--duration must be > 0 [s], got {args.duration}")
         overrides.append(f"{{duration: {args.duration!r}}}")
     scenario = LoadScenario(args.scenario, filename=args.scenario_file, overrides=overrides)
+    if args.bag is not None and args.bag.exists():
+        raise ConfigError(f"--bag {args.bag} exists already; choose a new path")
     out = args.out or Path("results") / scenario.name
     record = None if args.no_record else (args.record or out / "recording.html")
     meshcat = None
@@ -52,6 +56,10 @@ def _simulate(args) -> int:
     except SimulationDiverged as e:
         print(f"error: {e}; partial results in {out}", file=sys.stderr)
         return 3
+    if args.bag is not None:
+        from hexsep.logs import write_run_bag
+
+        result.files.append(write_run_bag(result.series, args.bag))
     s = result.summary
     print(f"wrote {len(result.files)} files under {out}:")
     for f in result.files:
@@ -112,11 +120,86 @@ def _sweep(args) -> int:
     return 1 if bad else 0
 
 
+def _add_separate(sub) -> None:
+    p = sub.add_parser("separate", help="separate a flight log (CSV or ROS bag)")
+    p.add_argument("log", type=Path, help="a CSV file or a ROS 2 bag folder / ROS 1 .bag")
+    p.add_argument("--format", choices=["csv", "rosbag"], help="default: from the name")
+    p.add_argument("--method", action="append", metavar="NAME",
+                   help="separation method (repeatable; default: all, thesis first)")
+    p.add_argument("--phases", default="auto", metavar="auto|T_HOVER,T_CALIB,T_INTERACT",
+                   help="phase start times [s], or auto: the loop's contact trigger")
+    p.add_argument("--map", action="append", default=[], metavar="FIELD=SOURCE",
+                   help="column (CSV) or topic (bag) of a field (repeatable; docs/logs.md)")
+    p.add_argument("--out", type=Path, help="output folder (default results/separate/<log>)")
+    p.add_argument("--sample-period", type=float, default=0.05, help="T_s [s] (default 0.05)")
+    p.add_argument("--seed", type=int, default=0, help="FastICA seed (default 0)")
+    p.add_argument("--hover-start", type=float, help="auto: hover from this time [s]")
+    p.add_argument("--calibration-duration", type=float, default=15.0,
+                   help="auto: calibration length [s] (default 15)")
+    p.add_argument("--contact-threshold", type=float, default=1.0,
+                   help="auto: contact when |F_y - hover mean| exceeds this [N] (default 1)")
+    p.add_argument("--max-gap", type=float, default=0.5,
+                   help="longest gap between two samples of a signal [s] (default 0.5)")
+    p.add_argument("--bag-out", action="store_true",
+                   help="bag input: also write separated_bag/ with WrenchStamped estimates")
+    p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _separate(args) -> int:
+    from hexsep.logs import separate_log
+    from hexsep.logs.fields import COLUMN_FIELDS, TOPIC_FIELDS, parse_map
+
+    mapping = parse_map(args.map, {**COLUMN_FIELDS, **TOPIC_FIELDS})
+    out = args.out or Path("results") / "separate" / (args.log.stem or args.log.name)
+    result = separate_log(
+        args.log, out=out, format=args.format, methods=args.method, phases=args.phases,
+        mapping=mapping, sample_period=args.sample_period, seed=args.seed,
+        hover_start=args.hover_start, calibration_duration=args.calibration_duration,
+        contact_threshold=args.contact_threshold, max_gap=args.max_gap,
+        write_bag=args.bag_out, plots=not args.no_plots, progress=not args.quiet)
+    s = result.summary
+    p = s["phases"]
+    print(f"{s['samples']} samples at {s['sample_period'] * 1e3:.0f} ms; hover from "
+          f"{p['hover_start']:.2f} s, calibration {p['calibration_start']:.2f} s, interaction "
+          f"{p['interaction_start']:.2f} s ({p['source']})")
+    for method, m in s["methods"].items():
+        if m["error"]:
+            print(f"  {method}: not fitted ({m['error']})")
+        elif m["rmse"] is not None:
+            print(f"  {method}: RMSE over interaction {m['rmse']['total']:.3f} N")
+    if s["metrics"] is not None:
+        print(f"  raw observer: RMSE over interaction {s['metrics']['rmse_raw']['total']:.3f} N")
+    print(f"wrote {len(result.files)} files under {out}")
+    return 0
+
+
+def _add_to_bag(sub) -> None:
+    p = sub.add_parser("to-bag", help="write a run's timeseries.csv as a ROS 2 bag")
+    p.add_argument("run_dir", type=Path, help="a run folder (with timeseries.csv)")
+    p.add_argument("bag", type=Path, help="the bag folder to create")
+
+
+def _to_bag(args) -> int:
+    from hexsep.logs import write_run_bag
+    from hexsep.results import read_series
+
+    csv = args.run_dir / "timeseries.csv"
+    if not csv.is_file():
+        raise ConfigError(f"run_dir {args.run_dir}: no timeseries.csv in it")
+    if args.bag.exists():
+        raise ConfigError(f"bag {args.bag} exists already; choose a new path")
+    print(f"wrote {write_run_bag(read_series(csv), args.bag)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hexsep", description=__doc__)
     sub = parser.add_subparsers(dest="command")
     _add_simulate(sub)
     _add_sweep(sub)
+    _add_separate(sub)
+    _add_to_bag(sub)
     sub.add_parser("bench", help="speed benchmark (scripts/bench.py); hexsep bench --help",
                    add_help=False)
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -130,7 +213,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return {"simulate": _simulate, "sweep": _sweep}[args.command](args)
+        return {"simulate": _simulate, "sweep": _sweep, "separate": _separate,
+                "to-bag": _to_bag}[args.command](args)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

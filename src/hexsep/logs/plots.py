@@ -1,0 +1,60 @@
+"""The plots of ``hexsep simulate`` that a log's data allow, drawn by :mod:`hexsep.plots`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from hexsep.plots import (
+    AXES,
+    _plot_axes,
+    plot_components,
+    plot_estimate,
+    plot_spectra,
+    save_figure,
+)
+
+
+def plot_log_position(series: dict, path: Path) -> Path:
+    """Body position per axis from the log's pose (Fig. 4.6 without the set point)."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for i, ax in enumerate(axes):
+        ax.plot(series["t"], series["p_WB"][:, i], label="p_WB (body)")
+        ax.set_ylabel(f"{AXES[i]} [m]")
+    axes[0].legend(loc="upper left", fontsize=8)
+    axes[0].set_title("Position per axis (from the log's pose)")
+    axes[-1].set_xlabel("t [s]")
+    return save_figure(fig, path)
+
+
+def plot_log(series: dict, replays: dict, primary: str, windows, sample_period: float,
+             out: Path) -> list[Path]:
+    """Writes the plots under ``out``; returns their paths.
+
+    ``series`` holds the log's signals with ``phase`` and the primary method's F_inte_hat;
+    ``replays`` every method's result; ``windows`` the (F_prio, F_cali) the methods fitted on.
+    """
+    files = []
+    truth = "F_inte" in series
+    if "p_WB" in series:
+        files.append(plot_log_position(series, out / "position.png"))
+    curves = [(series["F_obse"], "C1", "observed F_obse")]
+    if truth:
+        curves.insert(0, (series["F_inte"], "k", "ground truth F_inte (force sensor)"))
+    files.append(_plot_axes(series, curves, "Observed force, body frame", out / "observer.png",
+                            marks=True))
+    diagnostics = replays[primary].diagnostics
+    if diagnostics is not None:
+        everywhere = {**series, "flight_phase": np.ones(len(series["t"]))}
+        files.append(plot_components(everywhere, diagnostics, out / "components.png"))
+        files.append(plot_spectra(*windows, diagnostics, sample_period, out / "spectra.png"))
+    separated = [(r.F_inte_hat, "-", f"F_inte_hat, {m}") for m, r in replays.items()
+                 if r.F_inte_hat is not None]
+    files.append(_plot_axes(series, [*curves, *separated], "Separated interaction force per "
+                            "method, body frame", out / "separated.png", marks=True))
+    if truth:
+        files.append(plot_estimate(series, out / "interaction.png"))
+        files.append(plot_estimate(series, out / "interaction_error.png", error=True))
+    return files

@@ -1,0 +1,119 @@
+"""Resampling a log's signals onto the separation grid: zero-order hold, in integer nanoseconds.
+
+Rule: the value at grid instant g is the latest sample whose time stamp is at or before g
+(zero-order hold). It is causal, like the loop (the in-loop separator samples the observer's
+latest output at each T_s), it never invents a value between two samples, and it is exact when
+the log's stamps fall on the grid (hexsep's own logs). Times are integer nanoseconds, as in
+ROS, so that "at or before" has no rounding.
+
+The grid is ``origin + k T_s`` for the k whose instants lie where every mapped signal already
+has a sample and none has ended: from the latest first stamp to the earliest last stamp.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hexsep.params import ConfigError
+
+NS = 1_000_000_000  # nanoseconds per second
+
+
+def to_ns(seconds: float) -> int:
+    """Seconds -> integer nanoseconds (rounded)."""
+    return int(round(seconds * NS))
+
+
+def grid_bounds(origin: int, first: int, last: int, period: int) -> tuple[int, int]:
+    """(k0, n): the grid ``origin + k period`` for k in [k0, k0 + n) covers [first, last] [ns].
+
+    ``first`` is the latest first stamp of the signals, ``last`` the earliest last stamp; n may
+    be 0 when ``last < first``.
+    """
+    k0 = -((origin - first) // period)  # ceil((first - origin) / period)
+    k1 = (last - origin) // period  # floor
+    return k0, max(0, k1 - k0 + 1)
+
+
+def zero_order_hold(stamps: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Values (n, d) of the latest sample at or before each grid instant; NaN before the first.
+
+    ``stamps`` (m,) strictly increasing and ``grid`` (n,) in the same unit (integer ns);
+    ``values`` (m, d).
+    """
+    index = np.searchsorted(stamps, grid, side="right") - 1
+    out = np.asarray(values, dtype=float)[np.clip(index, 0, None)]
+    out[index < 0] = np.nan
+    return out
+
+
+def check_stamps(name: str, stamps: np.ndarray) -> None:
+    """ConfigError naming ``name`` if ``stamps`` [ns] are not strictly increasing."""
+    steps = np.diff(stamps)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0))
+        what = "duplicate" if steps[k] == 0 else "non-monotonic"
+        raise ConfigError(f"{name}: {what} timestamps: sample {k + 1} at t = "
+                          f"{stamps[k + 1] / NS:.9g} s follows t = {stamps[k] / NS:.9g} s")
+
+
+class StreamingHold:
+    """Zero-order hold of one signal arriving sample by sample, onto the grid ``origin + k T``.
+
+    Holds only the grid rows (chunked numpy storage, doubling), never the raw samples: memory
+    grows with the log's duration at the separation rate, not with the signal's own rate.
+    ``push`` checks the stamps (strictly increasing) and the values (finite) as they come.
+    """
+
+    def __init__(self, name: str, width: int, *, origin: int, period: int, capacity: int = 1024):
+        self.name = name
+        self.origin = origin
+        self.period = period
+        self._rows = np.full((max(capacity, 1), width), np.nan)
+        self._filled = 0  # grid rows with k < _filled are final
+        self._last_value: np.ndarray | None = None
+        self.first_stamp: int | None = None
+        self.last_stamp: int | None = None
+        self.count = 0
+        self.max_gap = 0  # longest interval between two consecutive samples [ns]
+        self.gap_end = 0  # stamp of the sample that ends the longest gap [ns]
+
+    def _fill_to(self, k: int) -> None:
+        if k <= self._filled:
+            return
+        if k > len(self._rows):
+            grown = np.full((max(k, 2 * len(self._rows)), self._rows.shape[1]), np.nan)
+            grown[:self._filled] = self._rows[:self._filled]
+            self._rows = grown
+        if self._last_value is not None:
+            self._rows[self._filled:k] = self._last_value
+        self._filled = k
+
+    def push(self, stamp: int, value) -> None:
+        """Adds the sample ``value`` (width,) stamped ``stamp`` [ns]."""
+        value = np.asarray(value, dtype=float)
+        if value.shape != (self._rows.shape[1],):
+            raise ConfigError(f"{self.name}: sample at t = {stamp / NS:.9g} s has "
+                              f"{value.size} values, the first had {self._rows.shape[1]}")
+        if not np.all(np.isfinite(value)):
+            raise ConfigError(f"{self.name}: NaN or infinite value at t = {stamp / NS:.9g} s "
+                              f"(a gap in the log); remove or fill it before separating")
+        if self.last_stamp is not None:
+            if stamp <= self.last_stamp:
+                what = "duplicate" if stamp == self.last_stamp else "non-monotonic"
+                raise ConfigError(f"{self.name}: {what} timestamps: sample {self.count} at t = "
+                                  f"{stamp / NS:.9g} s follows t = {self.last_stamp / NS:.9g} s")
+            if stamp - self.last_stamp > self.max_gap:
+                self.max_gap, self.gap_end = stamp - self.last_stamp, stamp
+        else:
+            self.first_stamp = stamp
+        # Grid rows strictly before this stamp hold the previous sample (or NaN if none).
+        self._fill_to(max(0, -((self.origin - stamp) // self.period)))
+        self._last_value = value
+        self.last_stamp = stamp
+        self.count += 1
+
+    def rows(self, k0: int, n: int) -> np.ndarray:
+        """Grid rows k0 .. k0 + n - 1 (the last sample held to the end), a new array (n, width)."""
+        self._fill_to(k0 + n)
+        return self._rows[k0:k0 + n].copy()

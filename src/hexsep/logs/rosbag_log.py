@@ -1,0 +1,200 @@
+"""ROS 2 and ROS 1 bags, read with the pure-Python ``rosbags`` library (no ROS installation).
+
+Each mapped topic is streamed once, message by message, in the bag's time order; every sample
+goes straight into a :class:`StreamingHold` that keeps only the separation-rate grid rows. A
+message's time is its ``header.stamp`` (the measurement time) when its type has a header,
+else the bag's record time. Forces and twists are taken as expressed in the body frame B; a
+pose's orientation becomes roll-pitch-yaw after resampling (the quaternion is held).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hexsep.kinematics import rotation_from_quaternion, rpy_from_rotation
+from hexsep.logs.fields import TOPIC_FIELDS, WRENCH, parse_map
+from hexsep.logs.resample import NS, StreamingHold, grid_bounds, to_ns
+from hexsep.logs.signals import LogSignals, check_gaps, check_length
+from hexsep.params import ConfigError
+
+PROGRESS_EVERY = 20_000  # messages between progress-bar updates
+
+
+def typestore():
+    """The message definitions used when a bag does not carry its own (ROS 2 Humble's)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_HUMBLE)
+
+
+def _vector(v) -> tuple[float, float, float]:
+    return (v.x, v.y, v.z)
+
+
+def _pose(p) -> tuple[float, ...]:
+    o = p.orientation
+    return (*_vector(p.position), o.w, o.x, o.y, o.z)
+
+
+def _power(m) -> tuple[float]:
+    # sensor_msgs/BatteryState: current is negative when discharging.
+    return (abs(m.voltage * m.current),)
+
+
+_EXTRACTORS = {
+    # (field, msgtype) -> {series: (width or None, message -> values)}
+    ("F_obse", WRENCH): {"F_obse": (3, lambda m: _vector(m.wrench.force)),
+                         "tau_obse": (3, lambda m: _vector(m.wrench.torque))},
+    ("F_inte", WRENCH): {"F_inte": (3, lambda m: _vector(m.wrench.force))},
+    ("pose", "geometry_msgs/msg/PoseStamped"): {"pose": (7, lambda m: _pose(m.pose))},
+    ("pose", "nav_msgs/msg/Odometry"): {"pose": (7, lambda m: _pose(m.pose.pose))},
+    ("twist", "geometry_msgs/msg/TwistStamped"): {
+        "v_B": (3, lambda m: _vector(m.twist.linear)),
+        "w_B": (3, lambda m: _vector(m.twist.angular))},
+    ("twist", "nav_msgs/msg/Odometry"): {
+        "v_B": (3, lambda m: _vector(m.twist.twist.linear)),
+        "w_B": (3, lambda m: _vector(m.twist.twist.angular))},
+    ("power", "sensor_msgs/msg/BatteryState"): {"power": (1, _power)},
+}
+for _field in ("rotor_speeds", "power"):
+    for _type in ("std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float32MultiArray"):
+        _EXTRACTORS[(_field, _type)] = {_field: (None, lambda m: m.data)}
+_EXTRACTORS[("rotor_speeds", "sensor_msgs/msg/JointState")] = {
+    "rotor_speeds": (None, lambda m: m.velocity)}
+
+
+def _stamp(message, record_time: int) -> int:
+    header = getattr(message, "header", None)
+    if header is None:
+        return record_time
+    return header.stamp.sec * NS + header.stamp.nanosec
+
+
+def _open(path: Path):
+    from rosbags.highlevel import AnyReader
+
+    if not path.exists():
+        raise ConfigError(f"log {path}: no such file or directory")
+    reader = AnyReader([path], default_typestore=typestore())
+    try:
+        reader.open()
+    except Exception as e:  # rosbags raises its own error classes for unreadable bags
+        raise ConfigError(f"log {path}: not a readable ROS bag ({type(e).__name__}: {e})"
+                          ) from None
+    return reader
+
+
+def _topics(reader, path: Path, mapping: dict[str, str]) -> dict[str, list[tuple[str, str]]]:
+    """{topic: [(field, msgtype)]} of the fields found; ConfigError for a bad mapping."""
+    topics = reader.topics
+    chosen: dict[str, list[tuple[str, str]]] = {}
+    for field, spec in TOPIC_FIELDS.items():
+        topic = mapping.get(field, spec.default_topic)
+        if topic not in topics:
+            if spec.required or field in mapping:
+                raise ConfigError(f"{field}: topic {topic!r} not in the bag {path.name} "
+                                  f"(topics: {', '.join(sorted(topics))}); "
+                                  f"name it with --map {field}=TOPIC")
+            continue
+        msgtype = topics[topic].msgtype
+        if msgtype not in spec.msgtypes:
+            raise ConfigError(f"{field}: topic {topic!r} has message type {msgtype}, "
+                              f"expected {' or '.join(spec.msgtypes)}")
+        if topics[topic].msgcount == 0:
+            raise ConfigError(f"{field}: topic {topic!r} has no messages")
+        chosen.setdefault(topic, []).append((field, msgtype))
+    return chosen
+
+
+def _first_stamp(reader, connections) -> int:
+    for connection, record_time, raw in reader.messages(connections=connections):
+        return _stamp(reader.deserialize(raw, connection.msgtype), record_time)
+    raise ConfigError("F_obse: topic has no messages")
+
+
+def read_bag_log(
+    path: str | Path, *, mapping: dict[str, str] | None = None, sample_period: float,
+    max_gap: float, progress: bool = False,
+) -> LogSignals:
+    """Streams a bag's mapped topics onto the grid t_0 + k T_s (zero-order hold).
+
+    ``mapping`` {field: topic} overrides the default topics (hexsep's own, ``/hexsep/...``);
+    optional fields whose topic is neither mapped nor present are left out. Raises ConfigError
+    for a missing topic, a wrong message type, non-increasing or duplicate stamps, a NaN or a
+    gap longer than ``max_gap`` [s].
+    """
+    path = Path(path)
+    mapping = dict(mapping or {})
+    parse_map([f"{k}={v}" for k, v in mapping.items()], TOPIC_FIELDS)
+    reader = _open(path)
+    try:
+        chosen = _topics(reader, path, mapping)
+        connections = {c.topic: [] for c in reader.connections}
+        for c in reader.connections:
+            connections[c.topic].append(c)
+        wrench_topic = mapping.get("F_obse", TOPIC_FIELDS["F_obse"].default_topic)
+        origin = _first_stamp(reader, connections[wrench_topic])
+        period = to_ns(sample_period)
+        capacity = int((reader.end_time - reader.start_time) / period) + 16
+        holds: dict[str, StreamingHold] = {}
+        hold_topics: dict[str, str] = {}
+        routes: dict[str, list] = {}
+        for topic, fields in chosen.items():
+            for field, msgtype in fields:
+                for name, (width, extract) in _EXTRACTORS[(field, msgtype)].items():
+                    routes.setdefault(topic, []).append((name, width, extract))
+        wanted = [c for topic in chosen for c in connections[topic]]
+        chosen_types = {topic: fields[0][1] for topic, fields in chosen.items()}
+        total = sum(reader.topics[topic].msgcount for topic in chosen)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit="msg", unit_scale=True, desc=path.name)
+        done = 0
+        for connection, record_time, raw in reader.messages(connections=wanted):
+            message = reader.deserialize(raw, connection.msgtype)
+            stamp = _stamp(message, record_time)
+            for name, width, extract in routes[connection.topic]:
+                value = extract(message)
+                hold = holds.get(name)
+                if hold is None:
+                    hold = holds[name] = StreamingHold(
+                        f"{name} (topic {connection.topic})", width or len(value), origin=origin,
+                        period=period, capacity=capacity)
+                    hold_topics[name] = connection.topic
+                hold.push(stamp, value)
+            done += 1
+            if bar is not None and done % PROGRESS_EVERY == 0:
+                bar.update(PROGRESS_EVERY)
+        if bar is not None:
+            bar.update(done - bar.n)
+            bar.close()
+    finally:
+        reader.close()
+    first = max(h.first_stamp for h in holds.values())
+    last = min(h.last_stamp for h in holds.values())
+    k0, n = grid_bounds(origin, first, last, period)
+    series = {"t": (k0 + np.arange(n)) * (period / NS)}
+    sources = {}
+    for name, hold in holds.items():
+        rows = hold.rows(k0, n)
+        if name == "pose":
+            series["p_WB"] = rows[:, :3]
+            series["rpy_WB"] = np.array([rpy_from_rotation(rotation_from_quaternion(q))
+                                         for q in rows[:, 3:]]).reshape(n, 3)
+        else:
+            series[name] = rows
+        span = (hold.last_stamp - hold.first_stamp) / NS
+        topic = hold_topics[name]
+        sources[name] = {"source": topic, "msgtype": chosen_types[topic],
+                         "samples": hold.count,
+                         "rate": (hold.count - 1) / span if span > 0 else None,
+                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS}
+    check_gaps(sources, max_gap)
+    check_length(series, f"bag {path.name}")
+    return LogSignals(path=str(path), format="rosbag", sample_period=sample_period,
+                      time_zero=origin, grid_start=origin + k0 * period, series=series,
+                      sources=sources)

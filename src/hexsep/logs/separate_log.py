@@ -1,0 +1,245 @@
+"""``hexsep separate LOG``: read a flight log, find the phases, replay the methods, write results.
+
+Everything is written into a temporary folder beside ``out`` and renamed into place at the
+end, so a refused or failed log leaves nothing half-written in ``out`` (an earlier result
+there stays as it was).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hexsep.logs.fields import SERIES_UNITS
+from hexsep.logs.phases import PhasePlan, auto_phases, given_phases, parse_phases
+from hexsep.logs.replay import MethodReplay, replay_methods
+from hexsep.logs.signals import LogSignals
+from hexsep.metrics import rmse
+from hexsep.offline import BASELINE, separation_windows
+from hexsep.params import ConfigError
+from hexsep.results import _atomic_write, write_summary
+from hexsep.separation import SEPARATION_METHODS
+
+RESAMPLING_RULE = ("zero-order hold: each grid instant takes the latest sample stamped at or "
+                   "before it (integer nanoseconds)")
+_AXES = ("x", "y", "z")
+_PARTS = {"F_obse": _AXES, "tau_obse": _AXES, "F_inte": _AXES, "p_WB": _AXES,
+          "rpy_WB": ("roll", "pitch", "yaw"), "v_B": _AXES, "w_B": _AXES}
+
+
+def default_methods() -> list[str]:
+    """The loop's default method first, then every other registered one, then the baseline."""
+    others = sorted(m for m in SEPARATION_METHODS if m != "thesis")
+    return ["thesis", *others, BASELINE] if "thesis" in SEPARATION_METHODS else [*others,
+                                                                                  BASELINE]
+
+
+def detect_format(path: Path) -> str:
+    """``csv`` or ``rosbag`` from the path: a folder or .bag/.db3/.mcap is a bag."""
+    if path.is_dir() or path.suffix in (".bag", ".db3", ".mcap"):
+        return "rosbag"
+    if path.suffix.lower() in (".csv", ".txt"):
+        return "csv"
+    raise ConfigError(f"log {path}: cannot tell its format from the name; "
+                      f"give --format csv or --format rosbag")
+
+
+@dataclass
+class LogResult:
+    """What ``separate_log`` produced."""
+
+    signals: LogSignals
+    phases: PhasePlan
+    series: dict
+    replays: dict[str, MethodReplay]
+    primary: str
+    summary: dict
+    files: list[Path] = field(default_factory=list)
+
+
+def _check_options(methods, sample_period, calibration_duration, contact_threshold, max_gap):
+    known = [*sorted(SEPARATION_METHODS), BASELINE]
+    for method in methods:
+        if method not in known:
+            raise ConfigError(f"--method {method!r} unknown; known: {', '.join(known)}")
+    if len(set(methods)) != len(methods):
+        raise ConfigError(f"--method lists a method twice: {', '.join(methods)}")
+    for name, value in [("--sample-period", sample_period),
+                        ("--calibration-duration", calibration_duration),
+                        ("--max-gap", max_gap)]:
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{name} must be a positive number [s], got {value}")
+    if not (math.isfinite(contact_threshold) and contact_threshold > 0):
+        raise ConfigError(f"--contact-threshold must be a positive number [N], "
+                          f"got {contact_threshold}")
+
+
+def series_columns(series: dict, methods: list[str]) -> list[tuple[str, np.ndarray]]:
+    """(header cell, column) of the separated series, in file order."""
+    columns = [("t [s]", series["t"]), ("phase [-]", series["phase"])]
+    names = ["F_obse", "tau_obse", "F_inte", "F_inte_hat", "F_aero_hat",
+             *[f"F_inte_hat_{m}" for m in methods],
+             "rotor_speeds", "p_WB", "rpy_WB", "v_B", "w_B", "power"]
+    for name in names:
+        if name not in series:
+            continue
+        values = np.asarray(series[name]).reshape(len(series["t"]), -1)
+        unit = "N" if name.startswith("F_") else SERIES_UNITS[name]
+        parts = _PARTS.get(name, _AXES if name.startswith("F_") else
+                           [str(i + 1) for i in range(values.shape[1])])
+        columns.extend((f"{name}_{p} [{unit}]", values[:, i]) for i, p in enumerate(parts))
+    return columns
+
+
+def write_separated(path: Path, series: dict, methods: list[str]) -> Path:
+    """Writes the separated series as CSV, a unit in every header cell."""
+    columns = series_columns(series, methods)
+    table = np.column_stack([c for _, c in columns])
+
+    def write(f):
+        f.write(",".join(name for name, _ in columns) + "\n")
+        np.savetxt(f, table, delimiter=",", fmt="%.10g")
+
+    _atomic_write(path, write)
+    return path
+
+
+def _read(path: Path, fmt: str, mapping, sample_period, max_gap, progress) -> LogSignals:
+    if fmt == "csv":
+        from hexsep.logs.csv_log import read_csv_log
+
+        return read_csv_log(path, mapping=mapping, sample_period=sample_period, max_gap=max_gap)
+    from hexsep.logs.rosbag_log import read_bag_log
+
+    if path.is_file() and path.suffix in (".db3", ".mcap"):
+        path = path.parent  # a ROS 2 bag is the folder with metadata.yaml
+    return read_bag_log(path, mapping=mapping, sample_period=sample_period, max_gap=max_gap,
+                        progress=progress)
+
+
+def _summary(signals: LogSignals, plan: PhasePlan, series: dict, replays: dict, primary: str,
+             options: dict) -> dict:
+    interaction = series["phase"] == 2
+    truth = "F_inte" in series
+    methods = {}
+    for method, replay in replays.items():
+        methods[method] = {
+            "rmse": (rmse(replay.F_inte_hat, series["F_inte"], interaction)
+                     if truth and replay.F_inte_hat is not None else None),
+            "error": replay.error,
+            "diagnostics": replay.diagnostics,
+        }
+    t = series["t"]
+    return {
+        "log": signals.path,
+        "format": signals.format,
+        "options": options,
+        "sample_period": signals.sample_period,
+        "resampling": RESAMPLING_RULE,
+        "time_zero_ns": signals.time_zero,
+        "samples": len(t),
+        "t_start": float(t[0]),
+        "t_end": float(t[-1]),
+        "signals": signals.sources,
+        "ground_truth": truth,
+        "phases": plan.to_dict(t),
+        "primary_method": primary,
+        "mean_F_obse_interaction": series["F_obse"][interaction].mean(axis=0),
+        "metrics": ({"rmse_raw": rmse(series["F_obse"], series["F_inte"], interaction),
+                     "rmse_separated": methods[primary]["rmse"]} if truth else None),
+        "methods": methods,
+    }
+
+
+def _replace_dir(tmp: Path, out: Path) -> None:
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+        out.rename(old / out.name)
+    tmp.chmod(0o755)  # mkdtemp makes 0700; results are meant to be shared
+    tmp.rename(out)
+    if old is not None:
+        shutil.rmtree(old)
+
+
+def separate_log(
+    log: str | Path, *, out: str | Path, format: str | None = None,
+    methods: list[str] | None = None, phases: str = "auto", mapping: dict | None = None,
+    sample_period: float = 0.05, seed: int = 0, hover_start: float | None = None,
+    calibration_duration: float = 15.0, contact_threshold: float = 1.0, max_gap: float = 0.5,
+    write_bag: bool = False, plots: bool = True, progress: bool = False,
+) -> LogResult:
+    """Separates the observed force of a flight log with every method in ``methods``.
+
+    Writes under ``out``: ``separated.csv`` (the grid series, the first method's F_inte_hat and
+    F_aero_hat and every method's F_inte_hat), ``summary.json``, the plots, and with
+    ``write_bag`` (bag input only) ``separated_bag/``. Raises ConfigError, before writing
+    anything, for any bad option or log.
+    """
+    wall_start = time.perf_counter()
+    log, out = Path(log), Path(out)
+    methods = list(methods) if methods else default_methods()
+    _check_options(methods, sample_period, calibration_duration, contact_threshold, max_gap)
+    times = parse_phases(phases)
+    fmt = format or detect_format(log)
+    if fmt not in ("csv", "rosbag"):
+        raise ConfigError(f"--format {fmt!r}: expected csv or rosbag")
+    if write_bag and fmt != "rosbag":
+        raise ConfigError("--bag-out writes a bag for a bag input only; this log is a CSV")
+    signals = _read(log, fmt, mapping, sample_period, max_gap, progress)
+    s = signals.series
+    if times is None:
+        plan = auto_phases(s["t"], s["F_obse"], hover_start=hover_start,
+                           calibration_duration=calibration_duration,
+                           sample_period=sample_period, contact_threshold=contact_threshold)
+    else:
+        plan = given_phases(s["t"], times, sample_period)
+    series = {**s, "phase": plan.phase_column(len(s["t"]))}
+    replays = replay_methods(series, methods, seed=seed, phases=plan)
+    fitted = [m for m in methods if replays[m].F_inte_hat is not None]
+    if not fitted:
+        raise ConfigError("no method could separate this log: " + "; ".join(
+            f"{m}: {replays[m].error}" for m in methods))
+    primary = fitted[0]
+    series["F_inte_hat"] = replays[primary].F_inte_hat
+    series["F_aero_hat"] = series["F_obse"] - series["F_inte_hat"]
+    for m in fitted:
+        series[f"F_inte_hat_{m}"] = replays[m].F_inte_hat
+    options = {"methods": methods, "phases": phases, "map": dict(mapping or {}), "seed": seed,
+               "hover_start": hover_start, "calibration_duration": calibration_duration,
+               "contact_threshold": contact_threshold, "max_gap": max_gap}
+    summary = _summary(signals, plan, series, replays, primary, options)
+    result = LogResult(signals, plan, series, replays, primary, summary)
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+    try:
+        files = [write_separated(tmp / "separated.csv", series, fitted)]
+        if write_bag:
+            from hexsep.logs.bag_writer import write_estimate_bag
+
+            estimates = {m: (replays[m].F_inte_hat, series["F_obse"] - replays[m].F_inte_hat)
+                         for m in fitted}
+            files.append(write_estimate_bag(tmp / "separated_bag", signals.stamps, estimates))
+        if plots:
+            from hexsep.logs.plots import plot_log
+
+            windows = separation_windows(series, float(s["t"][plan.hover]),
+                                         plan.calibration_samples)
+            files.extend(plot_log(series, replays, primary, windows, sample_period, tmp))
+        summary["wall_time"] = time.perf_counter() - wall_start
+        summary["files"] = [p.name for p in files] + ["summary.json"]
+        write_summary(tmp / "summary.json", summary)
+        _replace_dir(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    result.files = [out / name for name in summary["files"]]
+    return result
+
