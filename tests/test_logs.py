@@ -1,0 +1,413 @@
+"""Flight logs: resampling, phases, CSV and bag readers through --map, and every bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.math import RollPitchYaw
+
+from hexsep.cli import main
+from hexsep.logs import BagWriter, read_bag_log, read_csv_log, separate_log
+from hexsep.logs.bag_writer import quaternion_from_rpy
+from hexsep.logs.phases import auto_phases, first_contact, given_phases
+from hexsep.logs.resample import NS, StreamingHold, grid_bounds, zero_order_hold
+from hexsep.params import ConfigError
+from hexsep.systems.separator import contact_detected
+
+EPOCH = 1_700_000_000 * NS  # a wall-clock origin, as in a real bag
+
+
+def latest_at_or_before(stamps, values, instant):
+    """The hand rule, one instant at a time."""
+    best = None
+    for s, v in zip(stamps, values, strict=True):
+        if s <= instant:
+            best = v
+    return best
+
+
+def flight(t: np.ndarray, contact: float = 12.0, seed: int = 1) -> np.ndarray:
+    """Observed force (n, 3) [N] of a synthetic flight: wind in hover, a 5 N push from
+    ``contact`` on, with friction along x while sliding."""
+    rng = np.random.default_rng(seed)
+    wind = 2.0 + 0.1 * np.sin(2 * np.pi * 3.0 * t) + 0.1 * rng.standard_normal(len(t))
+    push = np.where(t >= contact, 5.0, 0.0)
+    friction = np.where(t >= contact, 1.5 * np.sign(np.sin(2 * np.pi * 0.2 * (t - contact))),
+                        0.0)
+    F = np.column_stack([0.7 * wind + friction, 0.7 * wind + push,
+                         0.05 * rng.standard_normal(len(t))])
+    return F
+
+
+def write_csv(path, t, F, *, header=("t [s]", "F_obse_x [N]", "F_obse_y [N]", "F_obse_z [N]"),
+              extra=None):
+    table = np.column_stack([t, F] + ([] if extra is None else [extra]))
+    with open(path, "w") as f:
+        f.write(",".join(header) + "\n")
+        np.savetxt(f, table, delimiter=",", fmt="%.12g")
+    return path
+
+
+# --- resampling ---------------------------------------------------------------------------
+
+def test_zero_order_hold_matches_the_hand_rule():
+    rng = np.random.default_rng(0)
+    stamps = np.cumsum(rng.integers(1, 40, size=200)) * 1_000_000  # irregular, ns
+    values = rng.standard_normal((200, 2))
+    grid = np.arange(stamps[0] - 5_000_000, stamps[-1] + 20_000_000, 7_000_000)
+    held = zero_order_hold(stamps, values, grid)
+    for g, row in zip(grid, held, strict=True):
+        expected = latest_at_or_before(stamps, values, g)
+        if expected is None:
+            assert np.all(np.isnan(row))
+        else:
+            np.testing.assert_array_equal(row, expected)
+
+
+def test_streaming_hold_equals_the_hand_rule_and_grows():
+    rng = np.random.default_rng(3)
+    stamps = EPOCH + np.cumsum(rng.integers(1, 30, size=500)) * 1_000_000
+    values = rng.standard_normal((500, 3))
+    period = 50_000_000
+    hold = StreamingHold("x", 3, origin=int(stamps[0]), period=period, capacity=2)
+    for s, v in zip(stamps.tolist(), values, strict=True):
+        hold.push(s, v)
+    k0, n = grid_bounds(int(stamps[0]), int(stamps[0]), int(stamps[-1]), period)
+    rows = hold.rows(k0, n)
+    for k in range(n):
+        g = int(stamps[0]) + (k0 + k) * period
+        np.testing.assert_array_equal(rows[k], latest_at_or_before(stamps, values, g))
+    assert hold.max_gap == np.diff(stamps).max() and hold.count == 500
+
+
+def test_grid_bounds_cover_the_overlap():
+    # origin 0, signals overlap over [120, 990] ns, period 100: instants 200 ... 900.
+    assert grid_bounds(0, 120, 990, 100) == (2, 8)
+    assert grid_bounds(0, 200, 900, 100) == (2, 8)
+    assert grid_bounds(1000, 120, 990, 100)[0] == -8
+
+
+@pytest.mark.parametrize("rpy", [(0.1, -0.2, 0.3), (1.2, 0.5, -2.9), (-0.4, 1.3, 3.0)])
+def test_quaternion_from_rpy_is_drakes(rpy):
+    q = RollPitchYaw(*rpy).ToQuaternion()
+    expected = np.array([q.w(), q.x(), q.y(), q.z()])
+    got = quaternion_from_rpy(np.array(rpy))[0]
+    np.testing.assert_allclose(got * np.sign(got[0] * expected[0]), expected, atol=1e-14)
+
+
+# --- phases -------------------------------------------------------------------------------
+
+def test_first_contact_is_where_the_blocks_test_first_fires():
+    t = np.arange(0, 30, 0.05)
+    F = flight(t)
+    hover = 40
+    k = first_contact(F, hover, 1.0)
+    fired = [j for j in range(hover + 1, len(t)) if contact_detected(F[j], F[hover:j], 1.0)]
+    assert k == fired[0] and abs(t[k] - 12.0) < 1e-9
+
+
+def test_auto_and_given_phases_agree_and_follow_the_loops_convention():
+    t = np.arange(0, 40, 0.05)
+    F = flight(t)
+    auto = auto_phases(t, F, hover_start=2.0, calibration_duration=15.0, sample_period=0.05,
+                       contact_threshold=1.0)
+    assert (auto.hover, auto.calibration, auto.interaction) == (40, 240, 540)
+    given = given_phases(t, (2.0, 12.0, 27.0), 0.05)
+    assert (given.hover, given.calibration, given.interaction) == (40, 240, 540)
+    phase = auto.phase_column(len(t))
+    # The switching sample is logged with the state before its update.
+    assert phase[240] == 0 and phase[241] == 1 and phase[539] == 1 and phase[540] == 2
+
+
+# --- CSV ----------------------------------------------------------------------------------
+
+def test_csv_with_other_names_and_units_through_map(tmp_path):
+    t = np.arange(0.0, 3.0, 0.01)  # 100 Hz, milliseconds in the file
+    F = flight(t)
+    rpm = np.column_stack([np.full_like(t, 6000.0), np.full_like(t, 3000.0)])
+    path = write_csv(tmp_path / "log.csv", t * 1e3, F,
+                     header=("time [ms]", "fx [N]", "fy [N]", "fz [N]", "m1 [rpm]", "m2 [rpm]"),
+                     extra=rpm)
+    signals = read_csv_log(path, mapping={"t": "time", "F_obse": "fx,fy,fz",
+                                          "rotor_speeds": "m1,m2"},
+                           sample_period=0.05, max_gap=0.5)
+    s = signals.series
+    np.testing.assert_allclose(s["t"], np.arange(0.0, 2.99, 0.05), atol=1e-12)
+    for k in (0, 7, 59):  # every 5th raw sample falls on the grid
+        np.testing.assert_allclose(s["F_obse"][k], F[5 * k], rtol=1e-11)
+    np.testing.assert_allclose(s["rotor_speeds"][0], [6000 * 2 * np.pi / 60, 100 * np.pi])
+    assert "F_inte" not in s and signals.sources["F_obse"]["source"] == ["fx", "fy", "fz"]
+
+
+# --- bags ---------------------------------------------------------------------------------
+
+def _odometry(bag, stamp, position, twist):
+    t = bag.store.types
+    pose = t["geometry_msgs/msg/Pose"](
+        position=t["geometry_msgs/msg/Point"](*position),
+        orientation=t["geometry_msgs/msg/Quaternion"](0.0, 0.0, np.sin(0.2), np.cos(0.2)))
+    cov = np.zeros(36)
+    V = t["geometry_msgs/msg/Vector3"]
+    return t["nav_msgs/msg/Odometry"](
+        header=bag.header(stamp, "odom"), child_frame_id="fcu",
+        pose=t["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=cov),
+        twist=t["geometry_msgs/msg/TwistWithCovariance"](
+            twist=t["geometry_msgs/msg/Twist"](linear=V(*twist), angular=V(0.0, 0.0, 0.1)),
+            covariance=cov))
+
+
+def write_layout_bag(path, *, ros1=False, duration=40.0):
+    """A bag in another layout: wrench 200 Hz with jitter, F/T sensor 100 Hz from 0.33 s,
+    odometry 30 Hz, joint-state rotor speeds 50 Hz, battery 10 Hz, stamps on an epoch."""
+    rng = np.random.default_rng(7)
+    streams = {}
+    n = int(duration * 200)
+    stamps = EPOCH + np.arange(n) * 5_000_000 + rng.integers(-400_000, 400_000, n)
+    streams["/uav/wrench"] = (stamps, flight((stamps - EPOCH) / NS))
+    ft = EPOCH + 330_000_000 + np.arange(int(duration * 100) - 40) * 10_000_000
+    streams["/ati/ft"] = (ft, flight((ft - EPOCH) / NS, seed=2) * 0.5)
+    odom = EPOCH + np.arange(int(duration * 30)) * 33_333_333
+    streams["/mavros/odom"] = (odom, np.column_stack([np.arange(len(odom)) * 1e-3,
+                                                      np.ones(len(odom)), np.zeros(len(odom))]))
+    motors = EPOCH + 2_000_000 + np.arange(int(duration * 50)) * 20_000_000
+    streams["/motors"] = (motors, 700.0 + np.arange(len(motors))[:, None] * np.ones((1, 4)))
+    battery = EPOCH + np.arange(int(duration * 10)) * 100_000_000
+    streams["/battery"] = (battery, 16.0 + 1e-3 * np.arange(len(battery)))
+    events = sorted((int(s), topic, k) for topic, (st, _) in streams.items()
+                    for k, s in enumerate(st))
+    with BagWriter(path, ros1=ros1) as bag:
+        t = bag.store.types
+        for stamp, topic, k in events:
+            value = streams[topic][1][k]
+            if topic in ("/uav/wrench", "/ati/ft"):
+                bag.wrench(topic, stamp, value, frame_id="fcu")
+            elif topic == "/mavros/odom":
+                bag.write(topic, stamp, _odometry(bag, stamp, value, 2 * value))
+            elif topic == "/motors":
+                bag.write(topic, stamp, t["sensor_msgs/msg/JointState"](
+                    header=bag.header(stamp, ""), name=[], position=np.zeros(0),
+                    velocity=np.asarray(value, float), effort=np.zeros(0)))
+            else:
+                message = t["sensor_msgs/msg/BatteryState"](
+                    header=bag.header(stamp, ""), voltage=float(value), temperature=20.0,
+                    current=-10.0, charge=0.0, capacity=0.0, design_capacity=0.0,
+                    percentage=0.5, power_supply_status=2, power_supply_health=1,
+                    power_supply_technology=3, present=True, cell_voltage=np.zeros(0),
+                    cell_temperature=np.zeros(0), location="", serial_number="")
+                bag.write(topic, stamp, message)
+    return streams
+
+
+LAYOUT_MAP = {"F_obse": "/uav/wrench", "F_inte": "/ati/ft", "pose": "/mavros/odom",
+              "twist": "/mavros/odom", "rotor_speeds": "/motors", "power": "/battery"}
+
+
+@pytest.mark.parametrize("ros1", [False, True], ids=["ros2", "ros1"])
+def test_bag_with_another_layout_through_map(tmp_path, ros1):
+    path = tmp_path / ("flight.bag" if ros1 else "flight")
+    streams = write_layout_bag(path, ros1=ros1, duration=6.0)
+    signals = read_bag_log(path, mapping=LAYOUT_MAP, sample_period=0.05, max_gap=0.5)
+    s = signals.series
+    origin = int(streams["/uav/wrench"][0][0])
+    assert signals.time_zero == origin
+    # The grid starts at the first origin + k T_s at or after the latest first stamp (F/T).
+    latest_first = max(int(st[0]) for st, _ in streams.values())
+    assert signals.grid_start - 50_000_000 < latest_first <= signals.grid_start
+    assert (signals.grid_start - origin) % 50_000_000 == 0
+    stamps = signals.stamps
+    for k in (0, 1, 17, len(stamps) - 1):
+        g = int(stamps[k])
+        np.testing.assert_array_equal(
+            s["F_obse"][k], latest_at_or_before(*streams["/uav/wrench"], g))
+        np.testing.assert_array_equal(s["F_inte"][k], latest_at_or_before(*streams["/ati/ft"], g))
+        odom = latest_at_or_before(*streams["/mavros/odom"], g)
+        np.testing.assert_array_equal(s["p_WB"][k], odom)
+        np.testing.assert_array_equal(s["v_B"][k], 2 * odom)
+        np.testing.assert_array_equal(s["rotor_speeds"][k],
+                                      latest_at_or_before(*streams["/motors"], g))
+        np.testing.assert_allclose(s["power"][k],
+                                   [10.0 * latest_at_or_before(*streams["/battery"], g)])
+    np.testing.assert_allclose(s["rpy_WB"], np.tile([0.0, 0.0, 0.4], (len(stamps), 1)),
+                               atol=1e-12)
+    np.testing.assert_allclose(s["t"], (stamps - origin) / NS)
+    assert signals.sources["F_obse"]["msgtype"] == "geometry_msgs/msg/WrenchStamped"
+    assert abs(signals.sources["F_obse"]["rate"] - 200.0) < 1.0
+
+
+def test_separate_a_bag_layout_end_to_end(tmp_path):
+    path = tmp_path / "flight"
+    write_layout_bag(path, duration=40.0)
+    result = separate_log(path, out=tmp_path / "out", mapping=LAYOUT_MAP, hover_start=1.0,
+                          write_bag=True, plots=True)
+    p = result.summary["phases"]
+    assert abs(p["calibration_start"] - 12.0) <= 0.05 and p["samples_cali"] == 300
+    files = {f.name for f in result.files}
+    assert {"separated.csv", "summary.json", "separated_bag", "observer.png", "position.png",
+            "interaction.png", "spectra.png", "components.png"} <= files
+    # The separated bag holds the estimates as WrenchStamped topics on the same grid.
+    back = read_bag_log(tmp_path / "out" / "separated_bag",
+                        mapping={"F_obse": "/hexsep/separated/hover_baseline/F_inte_hat"},
+                        sample_period=0.05, max_gap=0.5)
+    np.testing.assert_allclose(back.series["F_obse"],
+                               result.replays["hover_baseline"].F_inte_hat, atol=1e-12)
+    for record in result.summary["methods"].values():
+        assert record["error"] is None and record["rmse"]["samples"] == p["samples_interaction"]
+
+
+# --- bad input: one line, exit code 2, nothing in --out -----------------------------------
+
+def run_refused(args, out, capsys):
+    code = main(["separate", *map(str, args), "--out", str(out), "--quiet", "--no-plots"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert len(err.splitlines()) == 1 and err.startswith("error: ")
+    assert not out.exists() or (out / "old.txt").exists()
+    assert not list(out.parent.glob(f".{out.name}.tmp-*"))
+    return err
+
+
+@pytest.fixture
+def good_csv(tmp_path):
+    t = np.arange(0.0, 40.0, 0.05)
+    return t, flight(t)
+
+
+def test_missing_column(tmp_path, good_csv, capsys):
+    t, F = good_csv
+    path = write_csv(tmp_path / "a.csv", t, F[:, :2], header=("t [s]", "F_obse_x [N]",
+                                                               "F_obse_z [N]"))
+    err = run_refused([path], tmp_path / "out", capsys)
+    assert "F_obse_y" in err and "missing" in err
+
+
+def test_missing_mapped_column(tmp_path, good_csv, capsys):
+    path = write_csv(tmp_path / "a.csv", *good_csv)
+    err = run_refused([path, "--map", "F_inte=ft"], tmp_path / "out", capsys)
+    assert "F_inte" in err and "'ft'" in err
+
+
+def test_wrong_unit(tmp_path, good_csv, capsys):
+    path = write_csv(tmp_path / "a.csv", *good_csv,
+                     header=("t [s]", "F_obse_x [lbf]", "F_obse_y [N]", "F_obse_z [N]"))
+    err = run_refused([path], tmp_path / "out", capsys)
+    assert "F_obse_x" in err and "[lbf]" in err and "[N]" in err
+
+
+@pytest.mark.parametrize("what", ["non-monotonic", "duplicate"])
+def test_bad_timestamps_csv(tmp_path, good_csv, capsys, what):
+    t, F = good_csv
+    t = t.copy()
+    t[100] = t[99] if what == "duplicate" else t[98]
+    err = run_refused([write_csv(tmp_path / "a.csv", t, F)], tmp_path / "out", capsys)
+    assert what in err and "t = 4.95" in err
+
+
+def test_nan_gap_csv(tmp_path, good_csv, capsys):
+    t, F = good_csv
+    F = F.copy()
+    F[200:210, 1] = np.nan
+    err = run_refused([write_csv(tmp_path / "a.csv", t, F)], tmp_path / "out", capsys)
+    assert "F_obse" in err and "NaN" in err and "t = 10" in err
+
+
+def test_time_gap_csv(tmp_path, good_csv, capsys):
+    t, F = good_csv
+    keep = (t < 10.0) | (t > 11.0)
+    err = run_refused([write_csv(tmp_path / "a.csv", t[keep], F[keep])], tmp_path / "out",
+                      capsys)
+    assert "gap of 1.100 s" in err and "t = 11.050 s" in err and "--max-gap" in err
+
+
+def test_log_too_short_for_calibration(tmp_path, good_csv, capsys):
+    t, F = good_csv
+    keep = t < 20.0  # contact at 12 s, calibration needs 15 s
+    err = run_refused([write_csv(tmp_path / "a.csv", t[keep], F[keep])], tmp_path / "out",
+                      capsys)
+    assert "too short for the calibration window" in err and "27.000" in err
+
+
+@pytest.mark.parametrize("phases", ["1,12,50", "-3,12,27"])
+def test_phase_times_outside_the_log(tmp_path, good_csv, capsys, phases):
+    path = write_csv(tmp_path / "a.csv", *good_csv)
+    err = run_refused([path, f"--phases={phases}"], tmp_path / "out", capsys)
+    assert "outside the log" in err and "[0.000, 39.950]" in err
+
+
+def test_bad_phases_and_method(tmp_path, good_csv, capsys):
+    path = write_csv(tmp_path / "a.csv", *good_csv)
+    assert "T_HOVER < T_CALIB" in run_refused([path, "--phases", "12,2,27"], tmp_path / "o",
+                                              capsys)
+    assert "unknown" in run_refused([path, "--method", "magic"], tmp_path / "o", capsys)
+    assert "unknown field" in run_refused([path, "--map", "wind=w"], tmp_path / "o", capsys)
+
+
+def test_no_contact(tmp_path, capsys):
+    t = np.arange(0.0, 40.0, 0.05)
+    path = write_csv(tmp_path / "a.csv", t, flight(t, contact=100.0))
+    assert "no contact found" in run_refused([path], tmp_path / "out", capsys)
+
+
+def test_failed_log_leaves_an_earlier_result_alone(tmp_path, good_csv, capsys):
+    t, F = good_csv
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("earlier result")
+    keep = t < 20.0
+    run_refused([write_csv(tmp_path / "a.csv", t[keep], F[keep])], out, capsys)
+    assert (out / "old.txt").read_text() == "earlier result"
+    assert sorted(p.name for p in out.iterdir()) == ["old.txt"]
+
+
+@pytest.fixture(scope="module")
+def layout_bag(tmp_path_factory):
+    path = tmp_path_factory.mktemp("bags") / "flight"
+    write_layout_bag(path, duration=3.0)
+    return path
+
+
+def test_missing_topic(layout_bag, tmp_path, capsys):
+    err = run_refused([layout_bag], tmp_path / "out", capsys)
+    assert "/hexsep/wrench_obse" in err and "not in the bag" in err and "/uav/wrench" in err
+
+
+def test_wrong_message_type(layout_bag, tmp_path, capsys):
+    err = run_refused([layout_bag, "--map", "F_obse=/mavros/odom"], tmp_path / "out", capsys)
+    assert "nav_msgs/msg/Odometry" in err and "WrenchStamped" in err
+
+
+def _bag_with_stamps(path, stamps, values):
+    with BagWriter(path) as bag:
+        for k, (s, v) in enumerate(zip(stamps, values, strict=True)):
+            # Record times increase; the header stamps are what the reader checks.
+            bag.write("/hexsep/wrench_obse", EPOCH + k * 5_000_000, bag.store.types[
+                "geometry_msgs/msg/WrenchStamped"](header=bag.header(int(s), "base_link"),
+                                                   wrench=_wrench(bag, v)))
+    return path
+
+
+def _wrench(bag, v):
+    t = bag.store.types
+    V = t["geometry_msgs/msg/Vector3"]
+    return t["geometry_msgs/msg/Wrench"](force=V(*map(float, v)), torque=V(0.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("what", ["non-monotonic", "duplicate", "NaN"])
+def test_bad_bag_samples(tmp_path, capsys, what):
+    stamps = EPOCH + np.arange(400) * 5_000_000
+    values = flight(np.arange(400) * 0.005)
+    if what == "duplicate":
+        stamps[300] = stamps[299]
+    elif what == "non-monotonic":
+        stamps[300] = stamps[290]
+    else:
+        values[300, 0] = np.nan
+    path = _bag_with_stamps(tmp_path / "b", stamps, values)
+    err = run_refused([path], tmp_path / "out", capsys)
+    assert what in err and "wrench_obse" in err and "t = " in err
+
+
+def test_config_error_from_the_api(tmp_path):
+    with pytest.raises(ConfigError, match="cannot tell its format"):
+        separate_log(tmp_path / "log.xyz", out=tmp_path / "out")
+    with pytest.raises(ConfigError, match="--bag-out writes a bag for a bag input only"):
+        separate_log(tmp_path / "log.csv", out=tmp_path / "out", write_bag=True)
