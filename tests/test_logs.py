@@ -70,8 +70,12 @@ def test_streaming_hold_equals_the_hand_rule_and_grows():
     values = rng.standard_normal((500, 3))
     period = 50_000_000
     hold = StreamingHold("x", 3, origin=int(stamps[0]), period=period, capacity=2)
-    for s, v in zip(stamps.tolist(), values, strict=True):
-        hold.push(s, v)
+    cuts = np.sort(rng.choice(np.arange(6, 499), size=40, replace=False))
+    for k in range(5):  # one at a time, then in chunks of random sizes
+        hold.push(int(stamps[k]), values[k])
+    for chunk_stamps, chunk_values in zip(np.split(stamps[5:], cuts - 5),
+                                          np.split(values[5:], cuts - 5), strict=True):
+        hold.push_many(chunk_stamps, chunk_values)
     k0, n = grid_bounds(int(stamps[0]), int(stamps[0]), int(stamps[-1]), period)
     rows = hold.rows(k0, n)
     for k in range(n):

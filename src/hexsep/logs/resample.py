@@ -58,11 +58,13 @@ def check_stamps(name: str, stamps: np.ndarray) -> None:
 
 
 class StreamingHold:
-    """Zero-order hold of one signal arriving sample by sample, onto the grid ``origin + k T``.
+    """Zero-order hold of one signal arriving in chunks of samples, onto the grid
+    ``origin + k T`` [ns].
 
-    Holds only the grid rows (chunked numpy storage, doubling), never the raw samples: memory
-    grows with the log's duration at the separation rate, not with the signal's own rate.
-    ``push`` checks the stamps (strictly increasing) and the values (finite) as they come.
+    Holds only the grid rows (numpy storage, doubling), never the raw samples: memory grows
+    with the log's duration at the separation rate, not with the signal's own rate.
+    ``push_many`` checks the stamps (strictly increasing, across chunks too) and the values
+    (finite) as they come; times in its messages are seconds since ``origin``.
     """
 
     def __init__(self, name: str, width: int, *, origin: int, period: int, capacity: int = 1024):
@@ -78,42 +80,73 @@ class StreamingHold:
         self.max_gap = 0  # longest interval between two consecutive samples [ns]
         self.gap_end = 0  # stamp of the sample that ends the longest gap [ns]
 
-    def _fill_to(self, k: int) -> None:
-        if k <= self._filled:
-            return
+    def _seconds(self, stamp: int) -> str:
+        return f"t = {(int(stamp) - self.origin) / NS:.9g} s"
+
+    def _grow(self, k: int) -> None:
         if k > len(self._rows):
             grown = np.full((max(k, 2 * len(self._rows)), self._rows.shape[1]), np.nan)
             grown[:self._filled] = self._rows[:self._filled]
             self._rows = grown
-        if self._last_value is not None:
-            self._rows[self._filled:k] = self._last_value
-        self._filled = k
+
+    def _check(self, stamps: np.ndarray, values: np.ndarray) -> None:
+        if values.ndim != 2 or values.shape[1] != self._rows.shape[1]:
+            raise ConfigError(f"{self.name}: samples have {values.shape[-1]} values, "
+                              f"the first had {self._rows.shape[1]}")
+        bad = ~np.all(np.isfinite(values), axis=1)
+        if bad.any():
+            raise ConfigError(f"{self.name}: NaN or infinite value at "
+                              f"{self._seconds(stamps[np.argmax(bad)])} (a gap in the log); "
+                              f"remove or fill it before separating")
+        previous = np.concatenate([[self.last_stamp], stamps[:-1]]) if self.count else None
+        if previous is not None:
+            steps = stamps - previous
+        else:
+            steps = np.diff(stamps)
+            previous = stamps[:-1]
+            stamps = stamps[1:]
+        if np.any(steps <= 0):
+            j = int(np.argmax(steps <= 0))
+            what = "duplicate" if steps[j] == 0 else "non-monotonic"
+            raise ConfigError(f"{self.name}: {what} timestamps: a sample at "
+                              f"{self._seconds(stamps[j])} follows one at "
+                              f"{self._seconds(previous[j])}")
+        if len(steps) and steps.max() > self.max_gap:
+            j = int(np.argmax(steps))
+            self.max_gap, self.gap_end = int(steps[j]), int(stamps[j])
+
+    def push_many(self, stamps, values) -> None:
+        """Adds samples ``values`` (m, width) stamped ``stamps`` (m,) [ns], in time order."""
+        stamps = np.asarray(stamps, dtype=np.int64)
+        if len(stamps) == 0:
+            return
+        values = np.asarray(values, dtype=float).reshape(len(stamps), -1)
+        self._check(stamps, values)
+        # Grid rows strictly before the last stamp are final: each takes the latest sample at
+        # or before it (the previous chunk's last one, or NaN before the first sample).
+        end = max(0, -((self.origin - int(stamps[-1])) // self.period))
+        if end > self._filled:
+            self._grow(end)
+            grid = self.origin + np.arange(self._filled, end, dtype=np.int64) * self.period
+            index = np.searchsorted(stamps, grid, side="right") - 1
+            block = values[np.clip(index, 0, None)]
+            block[index < 0] = np.nan if self._last_value is None else self._last_value
+            self._rows[self._filled:end] = block
+            self._filled = end
+        if self.first_stamp is None:
+            self.first_stamp = int(stamps[0])
+        self._last_value = values[-1].copy()
+        self.last_stamp = int(stamps[-1])
+        self.count += len(stamps)
 
     def push(self, stamp: int, value) -> None:
-        """Adds the sample ``value`` (width,) stamped ``stamp`` [ns]."""
-        value = np.asarray(value, dtype=float)
-        if value.shape != (self._rows.shape[1],):
-            raise ConfigError(f"{self.name}: sample at t = {stamp / NS:.9g} s has "
-                              f"{value.size} values, the first had {self._rows.shape[1]}")
-        if not np.all(np.isfinite(value)):
-            raise ConfigError(f"{self.name}: NaN or infinite value at t = {stamp / NS:.9g} s "
-                              f"(a gap in the log); remove or fill it before separating")
-        if self.last_stamp is not None:
-            if stamp <= self.last_stamp:
-                what = "duplicate" if stamp == self.last_stamp else "non-monotonic"
-                raise ConfigError(f"{self.name}: {what} timestamps: sample {self.count} at t = "
-                                  f"{stamp / NS:.9g} s follows t = {self.last_stamp / NS:.9g} s")
-            if stamp - self.last_stamp > self.max_gap:
-                self.max_gap, self.gap_end = stamp - self.last_stamp, stamp
-        else:
-            self.first_stamp = stamp
-        # Grid rows strictly before this stamp hold the previous sample (or NaN if none).
-        self._fill_to(max(0, -((self.origin - stamp) // self.period)))
-        self._last_value = value
-        self.last_stamp = stamp
-        self.count += 1
+        """Adds one sample ``value`` (width,) stamped ``stamp`` [ns]."""
+        self.push_many([stamp], np.asarray(value, dtype=float).reshape(1, -1))
 
     def rows(self, k0: int, n: int) -> np.ndarray:
         """Grid rows k0 .. k0 + n - 1 (the last sample held to the end), a new array (n, width)."""
-        self._fill_to(k0 + n)
+        if k0 + n > self._filled:
+            self._grow(k0 + n)
+            self._rows[self._filled:k0 + n] = self._last_value
+            self._filled = k0 + n
         return self._rows[k0:k0 + n].copy()

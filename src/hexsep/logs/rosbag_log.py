@@ -20,6 +20,7 @@ from hexsep.logs.signals import LogSignals, check_gaps, check_length
 from hexsep.params import ConfigError
 
 PROGRESS_EVERY = 20_000  # messages between progress-bar updates
+CHUNK = 4096  # messages of one topic decoded together
 
 
 def typestore():
@@ -63,6 +64,81 @@ for _field in ("rotor_speeds", "power"):
         _EXTRACTORS[(_field, _type)] = {_field: (None, lambda m: m.data)}
 _EXTRACTORS[("rotor_speeds", "sensor_msgs/msg/JointState")] = {
     "rotor_speeds": (None, lambda m: m.velocity)}
+
+
+PoseStamped, TwistStamped, Odometry = ("geometry_msgs/msg/PoseStamped",
+                                      "geometry_msgs/msg/TwistStamped", "nav_msgs/msg/Odometry")
+F64_ARRAY = "std_msgs/msg/Float64MultiArray"
+_FAST = {
+    # (field, msgtype) -> (float64 values at the message's end, or None: the array's length;
+    #                      {series: their columns})
+    ("F_obse", WRENCH): (6, {"F_obse": [0, 1, 2], "tau_obse": [3, 4, 5]}),
+    ("F_inte", WRENCH): (6, {"F_inte": [0, 1, 2]}),
+    ("pose", PoseStamped): (7, {"pose": [0, 1, 2, 6, 3, 4, 5]}),  # (x, y, z, w) quaternion
+    ("twist", TwistStamped): (6, {"v_B": [0, 1, 2], "w_B": [3, 4, 5]}),
+    ("twist", Odometry): (42, {"v_B": [0, 1, 2], "w_B": [3, 4, 5]}),  # then 36 covariances
+    ("rotor_speeds", F64_ARRAY): (None, {"rotor_speeds": None}),
+    ("power", F64_ARRAY): (None, {"power": None}),
+}
+"""Fixed layouts of little-endian CDR messages: the header stamp right after the 4-byte
+encapsulation header, the float64 payload at the end. Used only for chunks of messages of
+equal length, and checked against the library's own decoding of two messages per chunk."""
+
+
+def _decode_generic(reader, msgtype: str, fields, record_times, raws):
+    stamps, values = [], {}
+    for record_time, raw in zip(record_times, raws, strict=True):
+        message = reader.deserialize(raw, msgtype)
+        stamps.append(_stamp(message, record_time))
+        for field, _ in fields:
+            for name, (_, extract) in _EXTRACTORS[(field, msgtype)].items():
+                values.setdefault(name, []).append(extract(message))
+    widths = {name: len(v[0]) for name, v in values.items()}
+    for name, rows in values.items():
+        if any(len(r) != widths[name] for r in rows):
+            raise ConfigError(f"{name}: messages of different lengths on one topic")
+    return (np.array(stamps, dtype=np.int64),
+            {name: np.array(rows, dtype=float).reshape(len(stamps), -1)
+             for name, rows in values.items()})
+
+
+def _decode_fast(msgtype: str, fields, record_times, raws, reference):
+    """The chunk decoded with numpy from the fixed layout, or None if it does not apply."""
+    layouts = [_FAST.get((field, msgtype)) for field, _ in fields]
+    length = len(raws[0])
+    if None in layouts or any(len(r) != length for r in raws):
+        return None
+    table = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), length)
+    if np.any(table[:, 0] != 0) or np.any(table[:, 1] != 1):  # not little-endian CDR
+        return None
+    if msgtype == F64_ARRAY:
+        stamps = np.array(record_times, dtype=np.int64)
+    else:
+        words = np.ascontiguousarray(table[:, 4:12])
+        stamps = (words[:, :4].copy().view("<i4")[:, 0].astype(np.int64) * NS
+                  + words[:, 4:].copy().view("<u4")[:, 0])
+    values = {}
+    for (tail, columns) in layouts:
+        count = tail if tail is not None else reference[1][next(iter(columns))].shape[1]
+        if 8 * count + 12 > length:
+            return None
+        payload = np.ascontiguousarray(table[:, length - 8 * count:]).view("<f8")
+        for name, cols in columns.items():
+            values[name] = payload if cols is None else payload[:, cols]
+    return stamps, values
+
+
+def decode_chunk(reader, msgtype: str, fields, record_times: list, raws: list):
+    """(stamps (n,) [ns], {series: values (n, width)}) of one topic's chunk of messages."""
+    ends = [0, len(raws) - 1]
+    reference = _decode_generic(reader, msgtype, fields, [record_times[k] for k in ends],
+                                [raws[k] for k in ends])
+    if reader.is2:
+        fast = _decode_fast(msgtype, fields, record_times, raws, reference)
+        if fast is not None and np.array_equal(fast[0][ends], reference[0]) and all(
+                np.array_equal(fast[1][name][ends], rows) for name, rows in reference[1].items()):
+            return fast
+    return _decode_generic(reader, msgtype, fields, record_times, raws)
 
 
 def _stamp(message, record_time: int) -> int:
@@ -140,14 +216,27 @@ def read_bag_log(
         capacity = int((reader.end_time - reader.start_time) / period) + 16
         holds: dict[str, StreamingHold] = {}
         hold_topics: dict[str, str] = {}
-        routes: dict[str, list] = {}
-        for topic, fields in chosen.items():
-            for field, msgtype in fields:
-                for name, (width, extract) in _EXTRACTORS[(field, msgtype)].items():
-                    routes.setdefault(topic, []).append((name, width, extract))
         wanted = [c for topic in chosen for c in connections[topic]]
         chosen_types = {topic: fields[0][1] for topic, fields in chosen.items()}
         total = sum(reader.topics[topic].msgcount for topic in chosen)
+        buffers: dict[str, tuple[list, list]] = {topic: ([], []) for topic in chosen}
+
+        def flush(topic: str) -> None:
+            record_times, raws = buffers[topic]
+            if not raws:
+                return
+            stamps, values = decode_chunk(reader, chosen_types[topic], chosen[topic],
+                                          record_times, raws)
+            for name, rows in values.items():
+                if name not in holds:
+                    holds[name] = StreamingHold(f"{name} (topic {topic})", rows.shape[1],
+                                                origin=origin, period=period,
+                                                capacity=capacity)
+                    hold_topics[name] = topic
+                holds[name].push_many(stamps, rows)
+            record_times.clear()
+            raws.clear()
+
         bar = None
         if progress:
             from tqdm import tqdm
@@ -155,20 +244,16 @@ def read_bag_log(
             bar = tqdm(total=total, unit="msg", unit_scale=True, desc=path.name)
         done = 0
         for connection, record_time, raw in reader.messages(connections=wanted):
-            message = reader.deserialize(raw, connection.msgtype)
-            stamp = _stamp(message, record_time)
-            for name, width, extract in routes[connection.topic]:
-                value = extract(message)
-                hold = holds.get(name)
-                if hold is None:
-                    hold = holds[name] = StreamingHold(
-                        f"{name} (topic {connection.topic})", width or len(value), origin=origin,
-                        period=period, capacity=capacity)
-                    hold_topics[name] = connection.topic
-                hold.push(stamp, value)
+            record_times, raws = buffers[connection.topic]
+            record_times.append(record_time)
+            raws.append(raw)
+            if len(raws) >= CHUNK:
+                flush(connection.topic)
             done += 1
             if bar is not None and done % PROGRESS_EVERY == 0:
                 bar.update(PROGRESS_EVERY)
+        for topic in chosen:
+            flush(topic)
         if bar is not None:
             bar.update(done - bar.n)
             bar.close()
