@@ -99,6 +99,17 @@ def test_quaternion_from_rpy_is_drakes(rpy):
     np.testing.assert_allclose(got * np.sign(got[0] * expected[0]), expected, atol=1e-14)
 
 
+def test_rpy_from_quaternions_is_drakes():
+    from pydrake.common.eigen_geometry import Quaternion
+
+    from hexsep.logs.rosbag_log import rpy_from_quaternions
+
+    rng = np.random.default_rng(2)
+    q = rng.standard_normal((20, 4))
+    expected = [RollPitchYaw(Quaternion(v / np.linalg.norm(v))).vector() for v in q]
+    np.testing.assert_allclose(rpy_from_quaternions(q * 3.0), expected, atol=1e-12)
+
+
 # --- phases -------------------------------------------------------------------------------
 
 def test_first_contact_is_where_the_blocks_test_first_fires():
@@ -415,3 +426,48 @@ def test_config_error_from_the_api(tmp_path):
         separate_log(tmp_path / "log.xyz", out=tmp_path / "out")
     with pytest.raises(ConfigError, match="--bag-out writes a bag for a bag input only"):
         separate_log(tmp_path / "log.csv", out=tmp_path / "out", write_bag=True)
+
+
+def test_fast_decoding_equals_the_librarys(tmp_path):
+    """Chunks of fixed-layout messages are decoded with numpy; rosbags' own deserializer is
+    the reference, message by message."""
+    from rosbags.highlevel import AnyReader
+
+    from hexsep.logs.rosbag_log import _decode_fast, _decode_generic, typestore
+
+    rng = np.random.default_rng(5)
+    path = tmp_path / "b"
+    with BagWriter(path) as bag:
+        t = bag.store.types
+        V = t["geometry_msgs/msg/Vector3"]
+        for k in range(50):
+            stamp = EPOCH + k * 7_000_001
+            a, b = rng.standard_normal(3), rng.standard_normal(3)
+            bag.wrench("/w", stamp, a, b, frame_id="sensor_frame")
+            bag.pose("/p", stamp, a, b.tolist() + [0.5])
+            bag.array("/a", stamp, rng.standard_normal(4))
+            bag.write("/tw", stamp, t["geometry_msgs/msg/TwistStamped"](
+                header=bag.header(stamp, "fcu"),
+                twist=t["geometry_msgs/msg/Twist"](linear=V(*a), angular=V(*b))))
+            bag.write("/od", stamp, _odometry(bag, stamp, a, b))
+    fields = {"/w": [("F_obse", "geometry_msgs/msg/WrenchStamped"),
+                     ("F_inte", "geometry_msgs/msg/WrenchStamped")],
+              "/p": [("pose", "geometry_msgs/msg/PoseStamped")],
+              "/a": [("rotor_speeds", "std_msgs/msg/Float64MultiArray")],
+              "/tw": [("twist", "geometry_msgs/msg/TwistStamped")],
+              "/od": [("twist", "nav_msgs/msg/Odometry")]}
+    with AnyReader([path], default_typestore=typestore()) as reader:
+        chunks = {}
+        for connection, record_time, raw in reader.messages():
+            times, raws = chunks.setdefault(connection.topic, ([], []))
+            times.append(record_time)
+            raws.append(bytes(raw))
+        for topic, (times, raws) in chunks.items():
+            msgtype = fields[topic][0][1]
+            generic = _decode_generic(reader, msgtype, fields[topic], times, raws)
+            fast = _decode_fast(msgtype, fields[topic], times, raws, generic)
+            assert fast is not None, topic
+            np.testing.assert_array_equal(fast[0], generic[0])
+            assert fast[1].keys() == generic[1].keys()
+            for name in generic[1]:
+                np.testing.assert_array_equal(fast[1][name], generic[1][name], err_msg=name)

@@ -1,4 +1,9 @@
-"""The plots of ``hexsep simulate`` that a log's data allow, drawn by :mod:`hexsep.plots`."""
+"""The plots of ``hexsep simulate`` that a log's data allow, drawn by :mod:`hexsep.plots`.
+
+A long log is drawn from at most ``MAX_POINTS`` points per curve, so that drawing takes the
+same memory and time for an hour as for a minute: time plots show the min-max envelope of
+each bucket of samples (peaks stay visible), the IC plot every k-th sample.
+"""
 
 from __future__ import annotations
 
@@ -15,6 +20,38 @@ from hexsep.plots import (
     plot_spectra,
     save_figure,
 )
+
+MAX_POINTS = 4000  # per curve
+
+
+def envelope(series: dict, max_points: int = MAX_POINTS) -> dict:
+    """``series`` with every (n, ...) array cut into buckets of samples, each drawn as two
+    points (its first and last time; the min and the max of each column)."""
+    n = len(series["t"])
+    size = -(-2 * n // max_points)  # samples per bucket
+    if size <= 1:
+        return series
+    starts = np.arange(0, n, size)
+    ends = np.minimum(starts + size, n) - 1
+    out = {}
+    for name, values in series.items():
+        values = np.asarray(values)
+        if values.ndim == 0 or len(values) != n:
+            out[name] = values
+        elif name in ("t", "phase"):
+            out[name] = np.column_stack([values[starts], values[ends]]).reshape(-1)
+        else:
+            low = np.minimum.reduceat(values, starts, axis=0)
+            high = np.maximum.reduceat(values, starts, axis=0)
+            out[name] = np.stack([low, high], axis=1).reshape(-1, *values.shape[1:])
+    return out
+
+
+def _every(series: dict, max_points: int = MAX_POINTS) -> dict:
+    n = len(series["t"])
+    step = max(1, -(-n // max_points))
+    return {k: (np.asarray(v)[::step] if np.ndim(v) and len(v) == n else v)
+            for k, v in series.items()}
 
 
 def plot_log_position(series: dict, path: Path) -> Path:
@@ -38,6 +75,9 @@ def plot_log(series: dict, replays: dict, primary: str, windows, sample_period: 
     """
     files = []
     truth = "F_inte" in series
+    full = series
+    series = envelope({**series, **{f"_method_{m}": r.F_inte_hat for m, r in replays.items()
+                                    if r.F_inte_hat is not None}})
     if "p_WB" in series:
         files.append(plot_log_position(series, out / "position.png"))
     curves = [(series["F_obse"], "C1", "observed F_obse")]
@@ -47,10 +87,10 @@ def plot_log(series: dict, replays: dict, primary: str, windows, sample_period: 
                             marks=True))
     diagnostics = replays[primary].diagnostics
     if diagnostics is not None:
-        everywhere = {**series, "flight_phase": np.ones(len(series["t"]))}
+        everywhere = _every({**full, "flight_phase": np.ones(len(full["t"]))})
         files.append(plot_components(everywhere, diagnostics, out / "components.png"))
         files.append(plot_spectra(*windows, diagnostics, sample_period, out / "spectra.png"))
-    separated = [(r.F_inte_hat, "-", f"F_inte_hat, {m}") for m, r in replays.items()
+    separated = [(series[f"_method_{m}"], "-", f"F_inte_hat, {m}") for m, r in replays.items()
                  if r.F_inte_hat is not None]
     files.append(_plot_axes(series, [*curves, *separated], "Separated interaction force per "
                             "method, body frame", out / "separated.png", marks=True))

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hexsep.kinematics import rotation_from_quaternion, rpy_from_rotation
 from hexsep.logs.fields import TOPIC_FIELDS, WRENCH, parse_map
 from hexsep.logs.resample import NS, StreamingHold, grid_bounds, to_ns
 from hexsep.logs.signals import LogSignals, check_gaps, check_length
@@ -106,7 +105,7 @@ def _decode_fast(msgtype: str, fields, record_times, raws, reference):
     """The chunk decoded with numpy from the fixed layout, or None if it does not apply."""
     layouts = [_FAST.get((field, msgtype)) for field, _ in fields]
     length = len(raws[0])
-    if None in layouts or any(len(r) != length for r in raws):
+    if None in layouts or len(set(map(len, raws))) != 1:
         return None
     table = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), length)
     if np.any(table[:, 0] != 0) or np.any(table[:, 1] != 1):  # not little-endian CDR
@@ -139,6 +138,17 @@ def decode_chunk(reader, msgtype: str, fields, record_times: list, raws: list):
                 np.array_equal(fast[1][name][ends], rows) for name, rows in reference[1].items()):
             return fast
     return _decode_generic(reader, msgtype, fields, record_times, raws)
+
+
+def rpy_from_quaternions(q: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw [rad] (n, 3) of quaternions (w, x, y, z) (n, 4), not necessarily unit,
+    as :func:`hexsep.kinematics.rpy_from_rotation` of their rotation matrices."""
+    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.column_stack([
+        np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
+        np.arcsin(np.clip(-2 * (x * z - w * y), -1.0, 1.0)),
+        np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z)),
+    ])
 
 
 def _stamp(message, record_time: int) -> int:
@@ -268,8 +278,7 @@ def read_bag_log(
         rows = hold.rows(k0, n)
         if name == "pose":
             series["p_WB"] = rows[:, :3]
-            series["rpy_WB"] = np.array([rpy_from_rotation(rotation_from_quaternion(q))
-                                         for q in rows[:, 3:]]).reshape(n, 3)
+            series["rpy_WB"] = rpy_from_quaternions(rows[:, 3:])
         else:
             series[name] = rows
         span = (hold.last_stamp - hold.first_stamp) / NS
