@@ -90,8 +90,9 @@ def plot_log(series: dict, replays: dict, primary: str, windows, sample_period: 
         everywhere = _every({**full, "flight_phase": np.ones(len(full["t"]))})
         files.append(plot_components(everywhere, diagnostics, out / "components.png"))
         files.append(plot_spectra(*windows, diagnostics, sample_period, out / "spectra.png"))
-    separated = [(series[f"_method_{m}"], "-", f"F_inte_hat, {m}") for m, r in replays.items()
-                 if r.F_inte_hat is not None]
+    fitted = [m for m, r in replays.items() if r.F_inte_hat is not None]
+    separated = [(series[f"_method_{m}"], f"C{i + 2}", f"F_inte_hat, {m}")
+                 for i, m in enumerate(fitted)]
     files.append(_plot_axes(series, [*curves, *separated], "Separated interaction force per "
                             "method, body frame", out / "separated.png", marks=True))
     if truth:
