@@ -215,6 +215,7 @@ def read_bag_log(
     mapping = dict(mapping or {})
     parse_map([f"{k}={v}" for k, v in mapping.items()], TOPIC_FIELDS)
     reader = _open(path)
+    bar = None
     try:
         chosen = _topics(reader, path, mapping)
         connections = {c.topic: [] for c in reader.connections}
@@ -247,7 +248,6 @@ def read_bag_log(
             record_times.clear()
             raws.clear()
 
-        bar = None
         if progress:
             from tqdm import tqdm
 
@@ -266,8 +266,9 @@ def read_bag_log(
             flush(topic)
         if bar is not None:
             bar.update(done - bar.n)
-            bar.close()
     finally:
+        if bar is not None:
+            bar.close()
         reader.close()
     first = max(h.first_stamp for h in holds.values())
     last = min(h.last_stamp for h in holds.values())
