@@ -171,7 +171,7 @@ def _odometry(bag, stamp, position, twist):
             covariance=cov))
 
 
-def write_layout_bag(path, *, ros1=False, duration=40.0):
+def write_layout_bag(path, *, ros1=False, mcap=False, duration=40.0):
     """A bag in another layout: wrench 200 Hz with jitter, F/T sensor 100 Hz from 0.33 s,
     odometry 30 Hz, joint-state rotor speeds 50 Hz, battery 10 Hz, stamps on an epoch."""
     rng = np.random.default_rng(7)
@@ -190,7 +190,7 @@ def write_layout_bag(path, *, ros1=False, duration=40.0):
     streams["/battery"] = (battery, 16.0 + 1e-3 * np.arange(len(battery)))
     events = sorted((int(s), topic, k) for topic, (st, _) in streams.items()
                     for k, s in enumerate(st))
-    with BagWriter(path, ros1=ros1) as bag:
+    with BagWriter(path, ros1=ros1, mcap=mcap) as bag:
         t = bag.store.types
         for stamp, topic, k in events:
             value = streams[topic][1][k]
@@ -217,10 +217,11 @@ LAYOUT_MAP = {"F_obse": "/uav/wrench", "F_inte": "/ati/ft", "pose": "/mavros/odo
               "twist": "/mavros/odom", "rotor_speeds": "/motors", "power": "/battery"}
 
 
-@pytest.mark.parametrize("ros1", [False, True], ids=["ros2", "ros1"])
-def test_bag_with_another_layout_through_map(tmp_path, ros1):
+@pytest.mark.parametrize("ros1, mcap", [(False, False), (False, True), (True, False)],
+                         ids=["ros2-sqlite3", "ros2-mcap", "ros1"])
+def test_bag_with_another_layout_through_map(tmp_path, ros1, mcap):
     path = tmp_path / ("flight.bag" if ros1 else "flight")
-    streams = write_layout_bag(path, ros1=ros1, duration=6.0)
+    streams = write_layout_bag(path, ros1=ros1, mcap=mcap, duration=6.0)
     signals = read_bag_log(path, mapping=LAYOUT_MAP, sample_period=0.05, max_gap=0.5)
     s = signals.series
     origin = int(streams["/uav/wrench"][0][0])

@@ -50,9 +50,10 @@ def quaternion_from_rpy(rpy: np.ndarray) -> np.ndarray:
 
 
 class BagWriter:
-    """A ROS 2 (sqlite3) or ROS 1 bag being written; messages built from plain numbers."""
+    """A ROS 2 (sqlite3, or MCAP with ``mcap``) or ROS 1 bag being written; messages built
+    from plain numbers."""
 
-    def __init__(self, path: str | Path, *, ros1: bool = False):
+    def __init__(self, path: str | Path, *, ros1: bool = False, mcap: bool = False):
         self.store = typestore()
         self.ros1 = ros1
         if ros1:
@@ -60,9 +61,10 @@ class BagWriter:
 
             self._writer = Writer(Path(path))
         else:
-            from rosbags.rosbag2 import Writer
+            from rosbags.rosbag2 import StoragePlugin, Writer
 
-            self._writer = Writer(Path(path), version=9)
+            storage = StoragePlugin.MCAP if mcap else StoragePlugin.SQLITE3
+            self._writer = Writer(Path(path), version=9, storage_plugin=storage)
         self._connections: dict[str, object] = {}
         t = self.store.types
         self._Header, self._Time = t["std_msgs/msg/Header"], t["builtin_interfaces/msg/Time"]
