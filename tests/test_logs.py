@@ -422,6 +422,12 @@ def test_bad_bag_samples(tmp_path, capsys, what):
     assert what in err and "wrench_obse" in err and "t = " in err
 
 
+def test_not_a_bag(tmp_path, good_csv, capsys):
+    path = write_csv(tmp_path / "a.csv", *good_csv)
+    err = run_refused([path, "--format", "rosbag"], tmp_path / "out", capsys)
+    assert "not a readable ROS bag" in err
+
+
 def test_config_error_from_the_api(tmp_path):
     with pytest.raises(ConfigError, match="cannot tell its format"):
         separate_log(tmp_path / "log.xyz", out=tmp_path / "out")

@@ -78,10 +78,11 @@ def test_separate_cli_writes_plots_and_an_estimate_bag(short_run, tmp_path, caps
     out = tmp_path / "out"
     code = main(["separate", str(folder / "bag"), "--out", str(out), "--quiet", "--bag-out",
                  "--hover-start", str(options["hover_start"]), "--calibration-duration", "3",
-                 "--seed", str(options["seed"]), "--method", "thesis"])
+                 "--seed", str(options["seed"]), "--method", "thesis", "hover_baseline"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "thesis: RMSE over interaction" in printed and "raw observer" in printed
+    assert "hover_baseline: RMSE" in printed and "centred" not in printed
     for name in ("position.png", "observer.png", "components.png", "spectra.png",
                  "separated.png", "interaction.png", "interaction_error.png", "separated.csv"):
         assert (out / name).stat().st_size > 1000, name

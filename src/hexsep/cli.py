@@ -124,8 +124,8 @@ def _add_separate(sub) -> None:
     p = sub.add_parser("separate", help="separate a flight log (CSV or ROS bag)")
     p.add_argument("log", type=Path, help="a CSV file or a ROS 2 bag folder / ROS 1 .bag")
     p.add_argument("--format", choices=["csv", "rosbag"], help="default: from the name")
-    p.add_argument("--method", action="append", metavar="NAME",
-                   help="separation method (repeatable; default: all, thesis first)")
+    p.add_argument("--method", action="extend", nargs="+", metavar="NAME",
+                   help="separation method(s) (default: all, thesis first)")
     p.add_argument("--phases", default="auto", metavar="auto|T_HOVER,T_CALIB,T_INTERACT",
                    help="phase start times [s], or auto: the loop's contact trigger")
     p.add_argument("--map", action="append", default=[], metavar="FIELD=SOURCE",

@@ -163,8 +163,8 @@ def _open(path: Path):
 
     if not path.exists():
         raise ConfigError(f"log {path}: no such file or directory")
-    reader = AnyReader([path], default_typestore=typestore())
     try:
+        reader = AnyReader([path], default_typestore=typestore())
         reader.open()
     except Exception as e:  # rosbags raises its own error classes for unreadable bags
         raise ConfigError(f"log {path}: not a readable ROS bag ({type(e).__name__}: {e})"
