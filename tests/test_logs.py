@@ -478,3 +478,19 @@ def test_fast_decoding_equals_the_librarys(tmp_path):
             assert fast[1].keys() == generic[1].keys()
             for name in generic[1]:
                 np.testing.assert_array_equal(fast[1][name], generic[1][name], err_msg=name)
+
+
+def test_slow_telemetry_is_held_not_refused(tmp_path, good_csv):
+    """Power at 1 Hz next to a 20 Hz wrench: held between its samples, its gap reported."""
+    _, F = good_csv
+    path = tmp_path / "b"
+    with BagWriter(path) as bag:
+        for k, stamp in enumerate((EPOCH + np.arange(200) * 50_000_000).tolist()):
+            bag.wrench("/hexsep/wrench_obse", stamp, F[k])
+            if k % 20 == 0:
+                bag.array("/hexsep/power", stamp, [100.0 + k])
+    s = read_bag_log(path, sample_period=0.05, max_gap=0.5)
+    assert s.sources["power"]["max_gap"] == pytest.approx(1.0)
+    assert s.sources["F_obse"]["max_gap"] == pytest.approx(0.05)
+    np.testing.assert_array_equal(s.series["power"][:, 0],
+                                  100.0 + 20 * (np.arange(len(s.series["t"])) // 20))

@@ -60,10 +60,16 @@ class LogSignals:
         return self.grid_start + np.arange(n, dtype=np.int64) * round(self.sample_period * 1e9)
 
 
+GAP_CHECKED = ("F_obse", "tau_obse", "F_inte")
+"""Signals whose gaps refuse a log: what is separated and what it is scored against. Slower
+telemetry (a battery at 1 Hz, say) is held between its samples and its gaps only reported."""
+
+
 def check_gaps(sources: dict[str, dict], max_gap: float) -> None:
-    """ConfigError naming the first signal whose longest gap between samples exceeds ``max_gap``."""
+    """ConfigError naming the first signal of :data:`GAP_CHECKED` whose longest gap between
+    samples exceeds ``max_gap`` [s]."""
     for name, info in sources.items():
-        if info["max_gap"] > max_gap:
+        if name in GAP_CHECKED and info["max_gap"] > max_gap:
             raise ConfigError(f"{name}: gap of {info['max_gap']:.3f} s between samples at "
                               f"t = {info['gap_at']:.3f} s, longer than --max-gap {max_gap} s")
 
