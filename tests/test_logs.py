@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
@@ -494,3 +496,25 @@ def test_slow_telemetry_is_held_not_refused(tmp_path, good_csv):
     assert s.sources["F_obse"]["max_gap"] == pytest.approx(0.05)
     np.testing.assert_array_equal(s.series["power"][:, 0],
                                   100.0 + 20 * (np.arange(len(s.series["t"])) // 20))
+
+
+def test_a_signal_that_stops_early_shortens_the_grid_unless_left_out(tmp_path, capsys):
+    t = np.arange(0.0, 40.0, 0.05)
+    F = flight(t)
+    path = tmp_path / "b"
+    with BagWriter(path) as bag:
+        for k, stamp in enumerate((EPOCH + np.round(t * NS).astype(np.int64)).tolist()):
+            bag.wrench("/hexsep/wrench_obse", stamp, F[k])
+            if t[k] < 30.0:
+                bag.pose("/hexsep/pose", stamp, (0.0, 4.5, 1.0), (1.0, 0.0, 0.0, 0.0))
+    assert main(["separate", str(path), "--out", str(tmp_path / "o1"), "--quiet", "--no-plots",
+                 "--method", "hover_baseline"]) == 0
+    printed = capsys.readouterr().out
+    assert "note: the signals overlap over [0.00, 29.95] s" in printed and "pose" in printed
+    shortened = json.loads((tmp_path / "o1" / "summary.json").read_text())
+    assert shortened["t_end"] == pytest.approx(29.95)
+    assert main(["separate", str(path), "--out", str(tmp_path / "o2"), "--quiet", "--no-plots",
+                 "--method", "hover_baseline", "--map", "pose=-"]) == 0
+    assert "note:" not in capsys.readouterr().out
+    summary = json.loads((tmp_path / "o2" / "summary.json").read_text())
+    assert summary["t_end"] == pytest.approx(39.95) and "pose" not in summary["signals"]

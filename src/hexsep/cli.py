@@ -160,6 +160,14 @@ def _separate(args) -> int:
         write_bag=args.bag_out, plots=not args.no_plots, progress=not args.quiet)
     s = result.summary
     p = s["phases"]
+    wrench = s["signals"]["F_obse"]
+    if s["t_start"] - wrench["first"] > args.max_gap or wrench["last"] - s["t_end"] > args.max_gap:
+        late = [n for n, v in s["signals"].items()
+                if v["first"] > wrench["first"] + args.max_gap
+                or v["last"] < wrench["last"] - args.max_gap]
+        print(f"note: the signals overlap over [{s['t_start']:.2f}, {s['t_end']:.2f}] s of the "
+              f"observed wrench's [{wrench['first']:.2f}, {wrench['last']:.2f}] s (shortened by "
+              f"{', '.join(late)}; --map FIELD=- leaves a signal out)")
     print(f"{s['samples']} samples at {s['sample_period'] * 1e3:.0f} ms; hover from "
           f"{p['hover_start']:.2f} s, calibration {p['calibration_start']:.2f} s, interaction "
           f"{p['interaction_start']:.2f} s ({p['source']})")

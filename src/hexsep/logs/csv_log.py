@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexsep.logs.fields import COLUMN_FIELDS, ColumnField, parse_map
+from hexsep.logs.fields import COLUMN_FIELDS, LEAVE_OUT, ColumnField, parse_map
 from hexsep.logs.resample import NS, check_stamps, grid_bounds, to_ns, zero_order_hold
 from hexsep.logs.signals import LogSignals, check_gaps, check_length, unit_scale
 from hexsep.params import ConfigError
@@ -85,6 +85,8 @@ def read_csv_log(
     chosen: dict[str, list[str]] = {}
     for field, spec in COLUMN_FIELDS.items():
         source = mapping.get(field, field)
+        if source == LEAVE_OUT:
+            continue
         columns = _columns(field, spec, source, names)
         if columns is None:
             if spec.required or field in mapping:
@@ -131,7 +133,8 @@ def read_csv_log(
             continue
         sources[field] = {"source": cols, "samples": int(len(stamps)),
                           "rate": (len(stamps) - 1) / ((stamps[-1] - stamps[0]) / NS),
-                          "max_gap": steps[gap] / NS, "gap_at": stamps[gap + 1] / NS}
+                          "max_gap": steps[gap] / NS, "gap_at": stamps[gap + 1] / NS,
+                          "first": stamps[0] / NS, "last": stamps[-1] / NS}
     check_gaps(sources, max_gap)
     check_length(series, f"log {path.name}")
     return LogSignals(path=str(path), format="csv", sample_period=sample_period, time_zero=0,

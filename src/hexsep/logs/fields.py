@@ -67,6 +67,10 @@ SERIES_UNITS = {name: field.unit for name, field in COLUMN_FIELDS.items()}
 """Unit of every resampled series, as written in the output's header."""
 
 
+LEAVE_OUT = "-"
+"""``--map FIELD=-`` leaves an optional field out even when its default source exists."""
+
+
 def parse_map(items: list[str] | tuple[str, ...], fields: dict) -> dict[str, str]:
     """``["FIELD=SOURCE", ...]`` -> {field: source}; unknown field or bad form -> ConfigError."""
     mapping: dict[str, str] = {}
@@ -80,5 +84,7 @@ def parse_map(items: list[str] | tuple[str, ...], fields: dict) -> dict[str, str
                               f"known: {', '.join(fields)}")
         if field in mapping:
             raise ConfigError(f"--map {field} given twice ({mapping[field]!r}, {source!r})")
+        if source == LEAVE_OUT and getattr(fields[field], "required", False):
+            raise ConfigError(f"--map {item!r}: {field} is required, it cannot be left out")
         mapping[field] = source
     return mapping

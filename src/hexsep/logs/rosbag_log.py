@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexsep.logs.fields import TOPIC_FIELDS, WRENCH, parse_map
+from hexsep.logs.fields import LEAVE_OUT, TOPIC_FIELDS, WRENCH, parse_map
 from hexsep.logs.resample import NS, StreamingHold, grid_bounds, to_ns
 from hexsep.logs.signals import LogSignals, check_gaps, check_length
 from hexsep.params import ConfigError
@@ -178,6 +178,8 @@ def _topics(reader, path: Path, mapping: dict[str, str]) -> dict[str, list[tuple
     chosen: dict[str, list[tuple[str, str]]] = {}
     for field, spec in TOPIC_FIELDS.items():
         topic = mapping.get(field, spec.default_topic)
+        if topic == LEAVE_OUT:
+            continue
         if topic not in topics:
             if spec.required or field in mapping:
                 raise ConfigError(f"{field}: topic {topic!r} not in the bag {path.name} "
@@ -273,7 +275,7 @@ def read_bag_log(
     first = max(h.first_stamp for h in holds.values())
     last = min(h.last_stamp for h in holds.values())
     k0, n = grid_bounds(origin, first, last, period)
-    series = {"t": (k0 + np.arange(n)) * (period / NS)}
+    series = {"t": (k0 + np.arange(n, dtype=np.int64)) * period / NS}
     sources = {}
     for name, hold in holds.items():
         rows = hold.rows(k0, n)
@@ -287,7 +289,9 @@ def read_bag_log(
         sources[name] = {"source": topic, "msgtype": chosen_types[topic],
                          "samples": hold.count,
                          "rate": (hold.count - 1) / span if span > 0 else None,
-                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS}
+                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS,
+                         "first": (hold.first_stamp - origin) / NS,
+                         "last": (hold.last_stamp - origin) / NS}
     check_gaps(sources, max_gap)
     check_length(series, f"bag {path.name}")
     return LogSignals(path=str(path), format="rosbag", sample_period=sample_period,
