@@ -1,0 +1,299 @@
+"""ROS 2 and ROS 1 bags, read with the pure-Python ``rosbags`` library (no ROS installation).
+
+Each mapped topic is streamed once, message by message, in the bag's time order; every sample
+goes straight into a :class:`StreamingHold` that keeps only the separation-rate grid rows. A
+message's time is its ``header.stamp`` (the measurement time) when its type has a header,
+else the bag's record time. Forces and twists are taken as expressed in the body frame B; a
+pose's orientation becomes roll-pitch-yaw after resampling (the quaternion is held).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hexsep.logs.fields import LEAVE_OUT, TOPIC_FIELDS, WRENCH, parse_map
+from hexsep.logs.resample import NS, StreamingHold, grid_bounds, to_ns
+from hexsep.logs.signals import LogSignals, check_gaps, check_length
+from hexsep.params import ConfigError
+
+PROGRESS_EVERY = 20_000  # messages between progress-bar updates
+CHUNK = 4096  # messages of one topic decoded together
+
+
+def typestore():
+    """The message definitions used when a bag does not carry its own (ROS 2 Humble's)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_HUMBLE)
+
+
+def _vector(v) -> tuple[float, float, float]:
+    return (v.x, v.y, v.z)
+
+
+def _pose(p) -> tuple[float, ...]:
+    o = p.orientation
+    return (*_vector(p.position), o.w, o.x, o.y, o.z)
+
+
+def _power(m) -> tuple[float]:
+    # sensor_msgs/BatteryState: current is negative when discharging.
+    return (abs(m.voltage * m.current),)
+
+
+_EXTRACTORS = {
+    # (field, msgtype) -> {series: (width or None, message -> values)}
+    ("F_obse", WRENCH): {"F_obse": (3, lambda m: _vector(m.wrench.force)),
+                         "tau_obse": (3, lambda m: _vector(m.wrench.torque))},
+    ("F_inte", WRENCH): {"F_inte": (3, lambda m: _vector(m.wrench.force))},
+    ("pose", "geometry_msgs/msg/PoseStamped"): {"pose": (7, lambda m: _pose(m.pose))},
+    ("pose", "nav_msgs/msg/Odometry"): {"pose": (7, lambda m: _pose(m.pose.pose))},
+    ("twist", "geometry_msgs/msg/TwistStamped"): {
+        "v_B": (3, lambda m: _vector(m.twist.linear)),
+        "w_B": (3, lambda m: _vector(m.twist.angular))},
+    ("twist", "nav_msgs/msg/Odometry"): {
+        "v_B": (3, lambda m: _vector(m.twist.twist.linear)),
+        "w_B": (3, lambda m: _vector(m.twist.twist.angular))},
+    ("power", "sensor_msgs/msg/BatteryState"): {"power": (1, _power)},
+}
+for _field in ("rotor_speeds", "power"):
+    for _type in ("std_msgs/msg/Float64MultiArray", "std_msgs/msg/Float32MultiArray"):
+        _EXTRACTORS[(_field, _type)] = {_field: (None, lambda m: m.data)}
+_EXTRACTORS[("rotor_speeds", "sensor_msgs/msg/JointState")] = {
+    "rotor_speeds": (None, lambda m: m.velocity)}
+
+
+PoseStamped, TwistStamped, Odometry = ("geometry_msgs/msg/PoseStamped",
+                                      "geometry_msgs/msg/TwistStamped", "nav_msgs/msg/Odometry")
+F64_ARRAY = "std_msgs/msg/Float64MultiArray"
+_FAST = {
+    # (field, msgtype) -> (float64 values at the message's end, or None: the array's length;
+    #                      {series: their columns})
+    ("F_obse", WRENCH): (6, {"F_obse": [0, 1, 2], "tau_obse": [3, 4, 5]}),
+    ("F_inte", WRENCH): (6, {"F_inte": [0, 1, 2]}),
+    ("pose", PoseStamped): (7, {"pose": [0, 1, 2, 6, 3, 4, 5]}),  # (x, y, z, w) quaternion
+    ("twist", TwistStamped): (6, {"v_B": [0, 1, 2], "w_B": [3, 4, 5]}),
+    ("twist", Odometry): (42, {"v_B": [0, 1, 2], "w_B": [3, 4, 5]}),  # then 36 covariances
+    ("rotor_speeds", F64_ARRAY): (None, {"rotor_speeds": None}),
+    ("power", F64_ARRAY): (None, {"power": None}),
+}
+"""Fixed layouts of little-endian CDR messages: the header stamp right after the 4-byte
+encapsulation header, the float64 payload at the end. Used only for chunks of messages of
+equal length, and checked against the library's own decoding of two messages per chunk."""
+
+
+def _decode_generic(reader, msgtype: str, fields, record_times, raws):
+    stamps, values = [], {}
+    for record_time, raw in zip(record_times, raws, strict=True):
+        message = reader.deserialize(raw, msgtype)
+        stamps.append(_stamp(message, record_time))
+        for field, _ in fields:
+            for name, (_, extract) in _EXTRACTORS[(field, msgtype)].items():
+                values.setdefault(name, []).append(extract(message))
+    widths = {name: len(v[0]) for name, v in values.items()}
+    for name, rows in values.items():
+        if any(len(r) != widths[name] for r in rows):
+            raise ConfigError(f"{name}: messages of different lengths on one topic")
+    return (np.array(stamps, dtype=np.int64),
+            {name: np.array(rows, dtype=float).reshape(len(stamps), -1)
+             for name, rows in values.items()})
+
+
+def _decode_fast(msgtype: str, fields, record_times, raws, reference):
+    """The chunk decoded with numpy from the fixed layout, or None if it does not apply."""
+    layouts = [_FAST.get((field, msgtype)) for field, _ in fields]
+    length = len(raws[0])
+    if None in layouts or len(set(map(len, raws))) != 1:
+        return None
+    table = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), length)
+    if np.any(table[:, 0] != 0) or np.any(table[:, 1] != 1):  # not little-endian CDR
+        return None
+    if msgtype == F64_ARRAY:
+        stamps = np.array(record_times, dtype=np.int64)
+    else:
+        words = np.ascontiguousarray(table[:, 4:12])
+        stamps = (words[:, :4].copy().view("<i4")[:, 0].astype(np.int64) * NS
+                  + words[:, 4:].copy().view("<u4")[:, 0])
+    values = {}
+    for (tail, columns) in layouts:
+        count = tail if tail is not None else reference[1][next(iter(columns))].shape[1]
+        if 8 * count + 12 > length:
+            return None
+        payload = np.ascontiguousarray(table[:, length - 8 * count:]).view("<f8")
+        for name, cols in columns.items():
+            values[name] = payload if cols is None else payload[:, cols]
+    return stamps, values
+
+
+def decode_chunk(reader, msgtype: str, fields, record_times: list, raws: list):
+    """(stamps (n,) [ns], {series: values (n, width)}) of one topic's chunk of messages."""
+    ends = [0, len(raws) - 1]
+    reference = _decode_generic(reader, msgtype, fields, [record_times[k] for k in ends],
+                                [raws[k] for k in ends])
+    if reader.is2:
+        fast = _decode_fast(msgtype, fields, record_times, raws, reference)
+        if fast is not None and np.array_equal(fast[0][ends], reference[0]) and all(
+                np.array_equal(fast[1][name][ends], rows) for name, rows in reference[1].items()):
+            return fast
+    return _decode_generic(reader, msgtype, fields, record_times, raws)
+
+
+def rpy_from_quaternions(q: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw [rad] (n, 3) of quaternions (w, x, y, z) (n, 4), not necessarily unit,
+    as :func:`hexsep.kinematics.rpy_from_rotation` of their rotation matrices."""
+    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.column_stack([
+        np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
+        np.arcsin(np.clip(-2 * (x * z - w * y), -1.0, 1.0)),
+        np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z)),
+    ])
+
+
+def _stamp(message, record_time: int) -> int:
+    header = getattr(message, "header", None)
+    if header is None:
+        return record_time
+    return header.stamp.sec * NS + header.stamp.nanosec
+
+
+def _open(path: Path):
+    from rosbags.highlevel import AnyReader
+
+    if not path.exists():
+        raise ConfigError(f"log {path}: no such file or directory")
+    try:
+        reader = AnyReader([path], default_typestore=typestore())
+        reader.open()
+    except Exception as e:  # rosbags raises its own error classes for unreadable bags
+        raise ConfigError(f"log {path}: not a readable ROS bag ({type(e).__name__}: {e})"
+                          ) from None
+    return reader
+
+
+def _topics(reader, path: Path, mapping: dict[str, str]) -> dict[str, list[tuple[str, str]]]:
+    """{topic: [(field, msgtype)]} of the fields found; ConfigError for a bad mapping."""
+    topics = reader.topics
+    chosen: dict[str, list[tuple[str, str]]] = {}
+    for field, spec in TOPIC_FIELDS.items():
+        topic = mapping.get(field, spec.default_topic)
+        if topic == LEAVE_OUT:
+            continue
+        if topic not in topics:
+            if spec.required or field in mapping:
+                raise ConfigError(f"{field}: topic {topic!r} not in the bag {path.name} "
+                                  f"(topics: {', '.join(sorted(topics))}); "
+                                  f"name it with --map {field}=TOPIC")
+            continue
+        msgtype = topics[topic].msgtype
+        if msgtype not in spec.msgtypes:
+            raise ConfigError(f"{field}: topic {topic!r} has message type {msgtype}, "
+                              f"expected {' or '.join(spec.msgtypes)}")
+        if topics[topic].msgcount == 0:
+            raise ConfigError(f"{field}: topic {topic!r} has no messages")
+        chosen.setdefault(topic, []).append((field, msgtype))
+    return chosen
+
+
+def _first_stamp(reader, connections) -> int:
+    for connection, record_time, raw in reader.messages(connections=connections):
+        return _stamp(reader.deserialize(raw, connection.msgtype), record_time)
+    raise ConfigError("F_obse: topic has no messages")
+
+
+def read_bag_log(
+    path: str | Path, *, mapping: dict[str, str] | None = None, sample_period: float,
+    max_gap: float, progress: bool = False,
+) -> LogSignals:
+    """Streams a bag's mapped topics onto the grid t_0 + k T_s (zero-order hold).
+
+    ``mapping`` {field: topic} overrides the default topics (hexsep's own, ``/hexsep/...``);
+    optional fields whose topic is neither mapped nor present are left out. Raises ConfigError
+    for a missing topic, a wrong message type, non-increasing or duplicate stamps, a NaN or a
+    gap longer than ``max_gap`` [s].
+    """
+    path = Path(path)
+    mapping = dict(mapping or {})
+    parse_map([f"{k}={v}" for k, v in mapping.items()], TOPIC_FIELDS)
+    reader = _open(path)
+    bar = None
+    try:
+        chosen = _topics(reader, path, mapping)
+        connections = {c.topic: [] for c in reader.connections}
+        for c in reader.connections:
+            connections[c.topic].append(c)
+        wrench_topic = mapping.get("F_obse", TOPIC_FIELDS["F_obse"].default_topic)
+        origin = _first_stamp(reader, connections[wrench_topic])
+        period = to_ns(sample_period)
+        capacity = int((reader.end_time - reader.start_time) / period) + 16
+        holds: dict[str, StreamingHold] = {}
+        hold_topics: dict[str, str] = {}
+        wanted = [c for topic in chosen for c in connections[topic]]
+        chosen_types = {topic: fields[0][1] for topic, fields in chosen.items()}
+        total = sum(reader.topics[topic].msgcount for topic in chosen)
+        buffers: dict[str, tuple[list, list]] = {topic: ([], []) for topic in chosen}
+
+        def flush(topic: str) -> None:
+            record_times, raws = buffers[topic]
+            if not raws:
+                return
+            stamps, values = decode_chunk(reader, chosen_types[topic], chosen[topic],
+                                          record_times, raws)
+            for name, rows in values.items():
+                if name not in holds:
+                    holds[name] = StreamingHold(f"{name} (topic {topic})", rows.shape[1],
+                                                origin=origin, period=period,
+                                                capacity=capacity)
+                    hold_topics[name] = topic
+                holds[name].push_many(stamps, rows)
+            record_times.clear()
+            raws.clear()
+
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit="msg", unit_scale=True, desc=path.name)
+        done = 0
+        for connection, record_time, raw in reader.messages(connections=wanted):
+            record_times, raws = buffers[connection.topic]
+            record_times.append(record_time)
+            raws.append(raw)
+            if len(raws) >= CHUNK:
+                flush(connection.topic)
+            done += 1
+            if bar is not None and done % PROGRESS_EVERY == 0:
+                bar.update(PROGRESS_EVERY)
+        for topic in chosen:
+            flush(topic)
+        if bar is not None:
+            bar.update(done - bar.n)
+    finally:
+        if bar is not None:
+            bar.close()
+        reader.close()
+    first = max(h.first_stamp for h in holds.values())
+    last = min(h.last_stamp for h in holds.values())
+    k0, n = grid_bounds(origin, first, last, period)
+    series = {"t": (k0 + np.arange(n, dtype=np.int64)) * period / NS}
+    sources = {}
+    for name, hold in holds.items():
+        rows = hold.rows(k0, n)
+        if name == "pose":
+            series["p_WB"] = rows[:, :3]
+            series["rpy_WB"] = rpy_from_quaternions(rows[:, 3:])
+        else:
+            series[name] = rows
+        span = (hold.last_stamp - hold.first_stamp) / NS
+        topic = hold_topics[name]
+        sources[name] = {"source": topic, "msgtype": chosen_types[topic],
+                         "samples": hold.count,
+                         "rate": (hold.count - 1) / span if span > 0 else None,
+                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS,
+                         "first": (hold.first_stamp - origin) / NS,
+                         "last": (hold.last_stamp - origin) / NS}
+    check_gaps(sources, max_gap)
+    check_length(series, f"bag {path.name}")
+    return LogSignals(path=str(path), format="rosbag", sample_period=sample_period,
+                      time_zero=origin, grid_start=origin + k0 * period, series=series,
+                      sources=sources)
