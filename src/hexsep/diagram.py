@@ -6,6 +6,8 @@ This is the only place where blocks are connected::
     wind (+ tether) --spatial_force--> hexarotor    hexarotor --state--> controller, observer
     hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
     hexarotor --contact_results--> interaction_sensor (truth F_inte)
+    trajectory --F_push_d--> force_controller --p_WD_offset--> (+ p_WD) --> controller
+    observer / separator / interaction_sensor --F_feedback--> force_controller
 """
 
 from __future__ import annotations
@@ -15,11 +17,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, VectorLogSink
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Multiplexer, VectorLogSink
 
 from hexsep.allocation import hexarotor_allocation
 from hexsep.scenario import Scenario
 from hexsep.systems.contact_sensor import InteractionSensor
+from hexsep.systems.force_controller import ForceController, effective_stiffness
 from hexsep.systems.hexarotor import HexarotorPlant
 from hexsep.systems.impedance_controller import ImpedanceController
 from hexsep.systems.separator import DisturbanceSeparator
@@ -41,6 +44,17 @@ LOGGED_SIGNALS = {
     "F_aero_hat": ("separator", "F_aero_hat"),
     "phase": ("separator", "phase"),
     "rotor_speeds": ("hexarotor", "rotor_speeds"),
+    "F_push_d": ("trajectory", "F_push_d"),
+    "force_loop": ("force_controller", "force_loop"),
+    "p_WD_offset": ("force_controller", "p_WD_offset"),
+}
+
+# Where the force loop's feedback comes from: source -> (subsystem, output port), force in B.
+FEEDBACK_PORTS = {
+    "none": ("observer", "force_hat"),  # reported only; the loop is off
+    "raw": ("observer", "force_hat"),
+    "separated": ("separator", "F_inte_hat"),
+    "truth": ("interaction_sensor", "interaction_force"),
 }
 
 
@@ -81,12 +95,16 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     )
     M_model = hexarotor_allocation(h, s.controller_tilt_deg)
     w_hover = hexarotor.hover_speeds()
+    c = s.controller
+    fc = s.force_control
     trajectory = builder.AddNamedSystem(
         "trajectory",
         TrajectorySource(
             s.trajectory,
             p_WE0=h.p_BE,
             wall_y=s.wall.position_y,
+            force=fc,
+            nominal_push=max(c.stiffness_translation[1] * s.trajectory.push_depth, 0.0),
         ),
     )
     wind = builder.AddNamedSystem(
@@ -105,7 +123,6 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             num_states=hexarotor.GetOutputPort("state").size(),
         ),
     )
-    c = s.controller
     controller = builder.AddNamedSystem(
         "controller",
         ImpedanceController(
@@ -156,8 +173,31 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
         ),
     )
 
+    force_controller = builder.AddNamedSystem(
+        "force_controller",
+        ForceController(
+            enabled=fc.feedback != "none",
+            gain=fc.bandwidth / effective_stiffness(c.stiffness_translation[1], s.wall.stiffness),
+            period=fc.period,
+            t_on=float(starts[3]),
+            max_force=fc.max_force,
+            max_offset=fc.max_offset,
+            loss_detection=fc.contact_loss_detection,
+            loss_threshold=fc.loss_threshold,
+            loss_time=fc.loss_time,
+        ),
+    )
+    set_point = builder.AddNamedSystem("set_point", Adder(2, 3))
+
     connect = builder.Connect
-    connect(trajectory.GetOutputPort("p_WD"), controller.GetInputPort("p_WD"))
+    connect(trajectory.GetOutputPort("p_WD"), set_point.get_input_port(0))
+    connect(force_controller.GetOutputPort("p_WD_offset"), set_point.get_input_port(1))
+    connect(set_point.get_output_port(), controller.GetInputPort("p_WD"))
+    feedback_system, feedback_port = FEEDBACK_PORTS[fc.feedback]
+    connect(builder.GetSubsystemByName(feedback_system).GetOutputPort(feedback_port),
+            force_controller.GetInputPort("F_feedback"))
+    connect(hexarotor.GetOutputPort("state"), force_controller.GetInputPort("plant_state"))
+    connect(trajectory.GetOutputPort("F_push_d"), force_controller.GetInputPort("F_push_d"))
     connect(trajectory.GetOutputPort("v_WD"), controller.GetInputPort("v_WD"))
     connect(hexarotor.GetOutputPort("state"), controller.GetInputPort("plant_state"))
     connect(

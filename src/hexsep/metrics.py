@@ -30,3 +30,48 @@ def separation_metrics(series: dict) -> dict:
         "rmse_raw": rmse(series["F_obse"], series["F_inte"], interaction),
         "rmse_separated": rmse(series["F_inte_hat"], series["F_inte"], interaction),
     }
+
+
+CONTACT_FORCE = 0.05
+"""[N] true push below which a sample counts as out of contact."""
+
+
+def _rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(values)))) if len(values) else float("nan")
+
+
+def _peak(values: np.ndarray) -> float:
+    return float(np.max(np.abs(values))) if len(values) else float("nan")
+
+
+def _intervals(flags: np.ndarray) -> int:
+    """Number of runs of consecutive True in ``flags``."""
+    flags = np.asarray(flags, dtype=bool)
+    return int(np.count_nonzero(flags[1:] & ~flags[:-1]) + (1 if len(flags) and flags[0] else 0))
+
+
+def force_control_metrics(series: dict) -> dict:
+    """Force-control figures of a run (thesis Fig. 1.3; docs/force_control.md).
+
+    Over state-3 (phase == 2): push error (true push - commanded F_push_d) RMS, peak and mean
+    [N]; tangential tracking error of E (x and z of p_WE - p_WD) RMS [m]; contact losses (runs
+    of samples with true push < CONTACT_FORCE) and the detector's count. In free flight (hover,
+    flight phase 1): RMS of |p_WE - p_WD| [m].
+    """
+    interaction = series["phase"] == 2
+    hover = series["flight_phase"] == 1
+    push_error = (series["push"] - series["F_push_d"])[interaction]
+    error_E = series["p_WE"] - series["p_WD"]
+    tangential = np.hypot(error_E[:, 0], error_E[:, 2])[interaction]
+    out_of_contact = series["push"][interaction] < CONTACT_FORCE
+    return {
+        "push_error_rms": _rms(push_error),
+        "push_error_peak": _peak(push_error),
+        "push_error_mean": float(np.mean(push_error)) if len(push_error) else float("nan"),
+        "tangential_error_rms": _rms(tangential),
+        "hover_position_error_rms": _rms(np.linalg.norm(error_E[hover], axis=1)),
+        "contact_losses": _intervals(out_of_contact),
+        "samples_out_of_contact": int(np.count_nonzero(out_of_contact)),
+        "detector_losses": _intervals(series["contact_lost"] > 0.5),
+        "samples": int(np.count_nonzero(interaction)),
+    }

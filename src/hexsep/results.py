@@ -26,6 +26,12 @@ SERIES_COLUMNS = {
     "F_inte_hat": ("N", "xyz"),
     "F_aero_hat": ("N", "xyz"),
     "rotor_speeds": ("rad/s", "123456"),
+    "p_WE": ("m", "xyz"),
+    "F_push_d": ("N", None),
+    "push": ("N", None),
+    "push_hat": ("N", None),
+    "push_offset": ("m", None),
+    "contact_lost": ("-", None),
 }
 
 

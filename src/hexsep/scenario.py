@@ -61,6 +61,30 @@ class ControllerParams:
 
 
 @dataclass
+class ForceControlParams:
+    """Force control along the wall normal (thesis Fig. 1.3; docs/force_control.md).
+
+    An admittance loop shifts E's set point along the wall normal (W +y) so that the push
+    estimated by ``feedback`` follows the commanded push F_d(t): ramp from the impedance's
+    own push (stiffness_y * push_depth) to ``setpoint`` from the start of sinus 1, hold, then
+    the ``step_forces`` at ``step_times``. The impedance keeps tracking x and z.
+    """
+
+    feedback: str = "none"  # "none" (impedance only), "raw", "separated" or "truth"
+    setpoint: float = 5.0  # [N] push held on the wall after the ramp
+    ramp_duration: float = 2.0  # [s] linear ramp from the impedance's push to setpoint
+    step_times: list[float] = field(default_factory=list)  # [s] absolute times of push steps
+    step_forces: list[float] = field(default_factory=list)  # [N] push commanded from each time
+    bandwidth: float = 2.0  # [rad/s] closed-loop bandwidth designed for ideal feedback
+    period: float = 0.01  # [s] update period of the force loop
+    max_force: float = 15.0  # [N] bound on the commanded push; larger commands are refused
+    max_offset: float = 0.5  # [m] bound on the set-point shift (anti-windup)
+    contact_loss_detection: bool = True  # stop the loop when the push estimate vanishes
+    loss_threshold: float = 0.5  # [N] push estimate below which contact counts as lost
+    loss_time: float = 0.2  # [s] time below the threshold before the loop stops
+
+
+@dataclass
 class ObserverParams:
     """Momentum-based wrench observer (eq. 2.4-2.5)."""
 
@@ -100,6 +124,7 @@ class Scenario:
     tether: TetherParams = field(default_factory=TetherParams)
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
+    force_control: ForceControlParams = field(default_factory=ForceControlParams)
     observer: ObserverParams = field(default_factory=ObserverParams)
     separation: SeparationParams = field(default_factory=SeparationParams)
 
@@ -217,6 +242,7 @@ def ValidateScenario(s: Scenario) -> None:
             raise ConfigError(f"trajectory.{name} must be >= 0, got {value}")
     if t.square_period <= 0 or t.takeoff_duration <= 0:
         raise ConfigError("trajectory.square_period and takeoff_duration must be > 0 [s]")
+    validate_force_control(s)
     sp = s.separation
     if not (math.isfinite(sp.sample_period) and sp.sample_period > 0):
         raise ConfigError(f"separation.sample_period must be > 0 [s], got {sp.sample_period}")
@@ -244,3 +270,58 @@ def DumpScenario(s: Scenario) -> str:
 def ScenarioHash(s: Scenario) -> str:
     """SHA-256 of the resolved scenario's YAML: equal hashes mean identical runs."""
     return hashlib.sha256(DumpScenario(s).encode()).hexdigest()
+
+
+FEEDBACK_SOURCES = ("none", "raw", "separated", "truth")
+"""Feedback of the force loop: none, the observer's force, the separator's F_inte_hat, the
+contact sensor (the thesis's force-torque sensor)."""
+
+
+def validate_force_control(s: Scenario) -> None:
+    """Raises ConfigError naming the first out-of-range field of ``s.force_control``."""
+    f = s.force_control
+    if f.feedback not in FEEDBACK_SOURCES:
+        raise ConfigError(f"force_control.feedback must be one of {', '.join(FEEDBACK_SOURCES)}, "
+                          f"got {f.feedback!r}")
+    positive = {"bandwidth": "rad/s", "period": "s", "max_force": "N", "max_offset": "m",
+                "loss_threshold": "N", "loss_time": "s"}
+    for name, unit in positive.items():
+        value = getattr(f, name)
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"force_control.{name} must be > 0 [{unit}], got {value}")
+    if not (math.isfinite(f.ramp_duration) and f.ramp_duration >= 0):
+        raise ConfigError(f"force_control.ramp_duration must be >= 0 [s], got {f.ramp_duration}")
+    if f.bandwidth * f.period >= 1.0:
+        raise ConfigError(
+            f"force_control.bandwidth * period must be < 1 for a monotone discrete loop, got "
+            f"{f.bandwidth} rad/s * {f.period} s = {f.bandwidth * f.period:.3g}")
+    observer_gain = min(s.observer.gain[3:])
+    if f.feedback == "raw" and f.bandwidth >= observer_gain:
+        raise ConfigError(
+            f"force_control.bandwidth must be below the observer's force gain "
+            f"({observer_gain} 1/s) with raw feedback, got {f.bandwidth} rad/s")
+    if f.feedback != "none" and not s.controller.stiffness_translation[1] > 0:
+        raise ConfigError("force_control needs controller.stiffness_translation[1] > 0 [N/m]: "
+                          "the loop moves the set point along y")
+    if len(f.step_times) != len(f.step_forces):
+        raise ConfigError(f"force_control.step_times ({len(f.step_times)} values) and "
+                          f"step_forces ({len(f.step_forces)} values) must have equal lengths")
+    if any(not math.isfinite(t) for t in f.step_times) or list(f.step_times) != sorted(
+            set(f.step_times)):
+        raise ConfigError(f"force_control.step_times must be finite and strictly increasing, "
+                          f"got {f.step_times}")
+    for name, value in [("setpoint", f.setpoint), *(
+            (f"step_forces[{i}]", v) for i, v in enumerate(f.step_forces))]:
+        if not (math.isfinite(value) and 0.0 < value <= f.max_force):
+            raise ConfigError(f"force_control.{name} must lie in (0, max_force = "
+                              f"{f.max_force}] N, got {value}")
+    t = s.trajectory
+    ramp_end = t.takeoff_duration + t.hover_duration + t.approach_duration + f.ramp_duration
+    if f.step_times and f.step_times[0] < ramp_end:
+        raise ConfigError(f"force_control.step_times must start after the ramp ends "
+                          f"(sinus 1 start + ramp_duration = {ramp_end} s), got {f.step_times}")
+    nominal = s.controller.stiffness_translation[1] * s.trajectory.push_depth
+    if f.feedback != "none" and nominal > f.max_force:
+        raise ConfigError(
+            f"force_control: the impedance's own push stiffness_translation[1] * push_depth = "
+            f"{nominal:.3g} N exceeds max_force = {f.max_force} N")

@@ -16,7 +16,7 @@ from hexsep.kinematics import (
     rpy_from_rotation,
     tilt_angle,
 )
-from hexsep.metrics import separation_metrics
+from hexsep.metrics import force_control_metrics, separation_metrics
 from hexsep.offline import BASELINE, compare_methods
 from hexsep.results import write_series, write_summary, write_text
 from hexsep.scenario import Scenario, ScenarioHash
@@ -85,6 +85,12 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
         "rotor_speeds": data["rotor_speeds"].copy(),
+        "p_WE": x[:, 4:7] + R_WB @ np.asarray(loop.scenario.hexarotor.p_BE, dtype=float),
+        "F_push_d": data["F_push_d"][:, 0].copy(),
+        "push": -(R_WB @ data["wrench_inte"][:, 3:, None])[:, 1, 0],
+        "push_hat": data["force_loop"][:, 3].copy(),
+        "push_offset": data["p_WD_offset"][:, 1].copy(),
+        "contact_lost": data["force_loop"][:, 0].copy(),
     }
 
 
@@ -128,6 +134,9 @@ def summarize(
             series["F_inte"][interaction].mean(axis=0) if interaction.any() else None
         ),
         "metrics": separation_metrics(series),
+        "force_control": {"feedback": scenario.force_control.feedback,
+                          "feedforward": scenario.controller.feedforward,
+                          **force_control_metrics(series)},
         "methods": _compare_methods(scenario, series, starts) if diagnostics is not None else {},
         "separation": {
             "method": scenario.separation.method,

@@ -17,7 +17,7 @@ from pydrake.systems.primitives import Demultiplexer
 from pydrake.systems.primitives import TrajectorySource as DrakeTrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from hexsep.scenario import TrajectoryParams
+from hexsep.scenario import ForceControlParams, TrajectoryParams
 
 PHASE_NAMES = ("takeoff", "hover", "approach", "sinus1", "sinus2", "square", "end")
 
@@ -172,6 +172,49 @@ def set_point_trajectory(
     return PiecewisePolynomial(pieces, breaks), phase
 
 
+def push_setpoint(
+    t: float, force: ForceControlParams, *, t_on: float, nominal: float
+) -> float:
+    """Commanded push F_d [N] of E on the wall at time t [s].
+
+    ``nominal`` (the impedance's own push, stiffness_y * push_depth) until ``t_on`` (start of
+    sinus 1), a linear ramp to ``force.setpoint`` over ``force.ramp_duration``, hold, then
+    ``force.step_forces[i]`` from ``force.step_times[i]`` on (steps start after the ramp).
+    """
+    value = nominal
+    if t >= t_on:
+        ramp = force.ramp_duration
+        u = 1.0 if ramp == 0 else min((t - t_on) / ramp, 1.0)
+        value = nominal + u * (force.setpoint - nominal)
+    for step_time, step_force in zip(force.step_times, force.step_forces, strict=True):
+        if t >= step_time:
+            value = step_force
+    return value
+
+
+def push_setpoint_trajectory(
+    force: ForceControlParams, *, t_on: float, nominal: float, end: float
+) -> PiecewisePolynomial:
+    """:func:`push_setpoint` as a 1x1 PiecewisePolynomial (constants and one linear ramp)."""
+    pieces: list[np.ndarray] = []
+    breaks: list[float] = [0.0]
+
+    def add(coefficients: list[float], until: float) -> None:
+        if until > breaks[-1]:
+            pieces.append(np.array([[Polynomial(np.asarray(coefficients, dtype=float))]]))
+            breaks.append(until)
+
+    add([nominal], t_on)
+    ramp = force.ramp_duration
+    if ramp > 0:
+        add([nominal, (force.setpoint - nominal) / ramp], t_on + ramp)
+    times = [*force.step_times, max(end, t_on + ramp, *force.step_times) + 1.0]
+    add([force.setpoint], times[0])
+    for k, step_force in enumerate(force.step_forces):
+        add([step_force], times[k + 1])
+    return PiecewisePolynomial(pieces, breaks)
+
+
 class TrajectorySource(Diagram):
     """The impedance set point D: position and velocity of E's target in W, and the phase.
 
@@ -184,12 +227,18 @@ class TrajectorySource(Diagram):
         - p_WD
         - v_WD
         - phase
+        - F_push_d
     """
 
-    def __init__(self, traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float):
+    def __init__(
+        self, traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float,
+        force: ForceControlParams | None = None, nominal_push: float = 0.0,
+    ):
         super().__init__()
         self._starts = phase_start_times(traj)
         position, phase = set_point_trajectory(traj, p_WE0=p_WE0, wall_y=wall_y)
+        push = push_setpoint_trajectory(force or ForceControlParams(), t_on=self._starts[3],
+                                        nominal=nominal_push, end=self._starts[-1])
         builder = DiagramBuilder()
         set_point = builder.AddNamedSystem(
             "set_point", DrakeTrajectorySource(position, output_derivative_order=1))
@@ -199,6 +248,8 @@ class TrajectorySource(Diagram):
         builder.ExportOutput(split.get_output_port(0), "p_WD")
         builder.ExportOutput(split.get_output_port(1), "v_WD")
         builder.ExportOutput(phase_source.get_output_port(), "phase")
+        push_source = builder.AddNamedSystem("push_setpoint", DrakeTrajectorySource(push))
+        builder.ExportOutput(push_source.get_output_port(), "F_push_d")
         builder.BuildInto(self)
 
     def end_time(self) -> float:
