@@ -17,6 +17,7 @@ from hexsep.systems.force_controller import (
     admittance_step,
     contact_loss_step,
     effective_stiffness,
+    minimum_offset,
     push_from_force,
 )
 from hexsep.systems.trajectory import phase_start_times, push_setpoint, push_setpoint_trajectory
@@ -46,15 +47,22 @@ def test_admittance_on_a_static_spring_is_the_discrete_first_order_response():
     offset, forces = 0.0, []
     for _ in range(300):
         offset = admittance_step(offset, F_d, K * offset, gain=omega / K, period=T,
-                                 max_offset=10.0)
+                                 min_offset=-10.0, max_offset=10.0)
         forces.append(K * offset)
     k = np.arange(1, 301)
     np.testing.assert_allclose(forces, F_d * (1 - (1 - omega * T) ** k), rtol=1e-12)
 
 
-def test_admittance_clips_to_the_bound():
-    assert admittance_step(0.49, 100.0, 0.0, gain=1.0, period=0.01, max_offset=0.5) == 0.5
-    assert admittance_step(-0.49, -100.0, 0.0, gain=1.0, period=0.01, max_offset=0.5) == -0.5
+def test_admittance_clips_to_the_bounds():
+    bounds = dict(gain=1.0, period=0.01, min_offset=-0.2, max_offset=0.5)
+    assert admittance_step(0.49, 100.0, 0.0, **bounds) == 0.5
+    assert admittance_step(-0.19, -100.0, 0.0, **bounds) == -0.2
+
+
+def test_minimum_offset_keeps_the_impedance_push_and_never_pushes_forward():
+    # K_eff 20 N/m, 0.25 m behind the wall: 1 N needs 0.05 m of depth, so retract by 0.2 m.
+    assert minimum_offset(1.0, 20.0, 0.25) == pytest.approx(-0.2)
+    assert minimum_offset(1.0, 20.0, -0.3) == 0.0  # set point short of the wall: no push
 
 
 def test_contact_loss_after_loss_time_and_rearm_with_hysteresis():
@@ -84,7 +92,8 @@ def test_push_setpoint_profile_and_its_trajectory_agree():
 
 def _block(**overrides):
     kwargs = dict(enabled=True, gain=0.1, period=0.01, t_on=0.05, max_force=15.0,
-                  max_offset=0.5, loss_detection=True, loss_threshold=0.5, loss_time=0.2)
+                  min_offset=-0.5, max_offset=0.5, loss_detection=True, loss_threshold=0.5,
+                  loss_time=0.2)
     kwargs.update(overrides)
     return ForceController(**kwargs)
 
@@ -157,6 +166,7 @@ def test_disabled_block_never_moves_the_set_point():
     ("{force_control: {step_times: [40.0], step_forces: []}}", "force_control.step_times"),
     ("{force_control: {step_times: [23.0], step_forces: [6.0]}}", "after the ramp"),
     ("{force_control: {period: 0.0}}", "force_control.period"),
+    ("{force_control: {min_force: 6.0}}", "force_control.min_force"),
     ("{force_control: {feedback: truth, max_offset: .nan}}", "force_control.max_offset"),
     ("{force_control: {feedback: truth}, controller: {stiffness_translation: [20, 0, 20]}}",
      r"stiffness_translation\[1\]"),

@@ -22,7 +22,11 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, Multiplexer,
 from hexsep.allocation import hexarotor_allocation
 from hexsep.scenario import Scenario
 from hexsep.systems.contact_sensor import InteractionSensor
-from hexsep.systems.force_controller import ForceController, effective_stiffness
+from hexsep.systems.force_controller import (
+    ForceController,
+    effective_stiffness,
+    minimum_offset,
+)
 from hexsep.systems.hexarotor import HexarotorPlant
 from hexsep.systems.impedance_controller import ImpedanceController
 from hexsep.systems.separator import DisturbanceSeparator
@@ -173,14 +177,16 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
         ),
     )
 
+    k_eff = effective_stiffness(c.stiffness_translation[1], s.wall.stiffness)
     force_controller = builder.AddNamedSystem(
         "force_controller",
         ForceController(
             enabled=fc.feedback != "none",
-            gain=fc.bandwidth / effective_stiffness(c.stiffness_translation[1], s.wall.stiffness),
+            gain=fc.bandwidth / k_eff,
             period=fc.period,
             t_on=float(starts[3]),
             max_force=fc.max_force,
+            min_offset=minimum_offset(fc.min_force, k_eff, s.trajectory.push_depth),
             max_offset=fc.max_offset,
             loss_detection=fc.contact_loss_detection,
             loss_threshold=fc.loss_threshold,

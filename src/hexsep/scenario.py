@@ -78,7 +78,8 @@ class ForceControlParams:
     bandwidth: float = 2.0  # [rad/s] closed-loop bandwidth designed for ideal feedback
     period: float = 0.01  # [s] update period of the force loop
     max_force: float = 15.0  # [N] bound on the commanded push; larger commands are refused
-    max_offset: float = 0.5  # [m] bound on the set-point shift (anti-windup)
+    max_offset: float = 0.5  # [m] bound on the set-point shift into the wall (anti-windup)
+    min_force: float = 1.0  # [N] the loop never retracts the set point below this impedance push
     contact_loss_detection: bool = True  # stop the loop when the push estimate vanishes
     loss_threshold: float = 0.5  # [N] push estimate below which contact counts as lost
     loss_time: float = 0.2  # [s] time below the threshold before the loop stops
@@ -289,6 +290,9 @@ def validate_force_control(s: Scenario) -> None:
         value = getattr(f, name)
         if not (math.isfinite(value) and value > 0):
             raise ConfigError(f"force_control.{name} must be > 0 [{unit}], got {value}")
+    if not (math.isfinite(f.min_force) and 0.0 <= f.min_force < f.setpoint):
+        raise ConfigError(f"force_control.min_force must lie in [0, setpoint = {f.setpoint}) "
+                          f"[N], got {f.min_force}")
     if not (math.isfinite(f.ramp_duration) and f.ramp_duration >= 0):
         raise ConfigError(f"force_control.ramp_duration must be >= 0 [s], got {f.ramp_duration}")
     if f.bandwidth * f.period >= 1.0:

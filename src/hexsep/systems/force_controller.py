@@ -6,11 +6,14 @@ stiffness K_w, the push is F = K_eff (y_D - y_w) with K_eff = K_y K_w / (K_y + K
 static below the contact mode (~30 rad/s). The loop shifts the set point along the wall
 normal n_W = +y by Delta:
 
-    Delta_{k+1} = clip(Delta_k + T (omega / K_eff) (F_d - F_hat), -Delta_max, Delta_max)
+    Delta_{k+1} = clip(Delta_k + T (omega / K_eff) (F_d - F_hat), Delta_min, Delta_max)
 
 so that with ideal feedback F follows F_d with the first-order response of bandwidth omega
 (dF/dt = omega (F_d - F)). F_hat, the push estimated by the feedback source, is
--n_W . (R_WB F_B) for a force estimate F_B on the body in B. A contact-loss detector stops
+-n_W . (R_WB F_B) for a force estimate F_B on the body in B. Delta_max bounds the push into
+the wall (anti-windup); Delta_min keeps the set point deep enough behind the wall that the
+impedance alone still pushes ``min_force``, so a biased estimate cannot pull the tool off the
+wall (it never forces a positive shift). A contact-loss detector stops
 the loop when F_hat stays below a threshold for ``loss_time``: the shift returns to zero
 (the plain impedance set point) and the loop re-arms once F_hat exceeds twice the threshold.
 """
@@ -41,11 +44,17 @@ def push_from_force(F_B, R_WB) -> float:
 
 
 def admittance_step(
-    offset: float, F_d: float, F_hat: float, *, gain: float, period: float, max_offset: float
+    offset: float, F_d: float, F_hat: float, *, gain: float, period: float, min_offset: float,
+    max_offset: float,
 ) -> float:
-    """Delta_{k+1} [m] = clip(Delta_k + T gain (F_d - F_hat), -max, max); gain in m/(N s)."""
+    """Delta_{k+1} [m] = clip(Delta_k + T gain (F_d - F_hat), min, max); gain in m/(N s)."""
     value = offset + period * gain * (F_d - F_hat)
-    return min(max(value, -max_offset), max_offset)
+    return min(max(value, min_offset), max_offset)
+
+
+def minimum_offset(min_force: float, stiffness: float, push_depth: float) -> float:
+    """Delta_min [m] = min(0, min_force / K_eff - push_depth): the impedance keeps min_force."""
+    return min(0.0, min_force / stiffness - push_depth)
 
 
 def contact_loss_step(
@@ -85,7 +94,8 @@ class ForceController(LeafSystem):
 
     def __init__(
         self, *, enabled: bool, gain: float, period: float, t_on: float, max_force: float,
-        max_offset: float, loss_detection: bool, loss_threshold: float, loss_time: float,
+        min_offset: float, max_offset: float, loss_detection: bool, loss_threshold: float,
+        loss_time: float,
     ):
         super().__init__()
         self._enabled = enabled
@@ -93,6 +103,7 @@ class ForceController(LeafSystem):
         self._period = float(period)
         self._t_on = float(t_on)
         self._max_force = float(max_force)
+        self._min_offset = float(min_offset)
         self._max_offset = float(max_offset)
         self._loss_detection = loss_detection
         self._threshold = float(loss_threshold)
@@ -123,7 +134,8 @@ class ForceController(LeafSystem):
             else:
                 F_d = min(max(self._F_d.Eval(context)[0], 0.0), self._max_force)
                 offset = admittance_step(offset, F_d, F_hat, gain=self._gain,
-                                         period=self._period, max_offset=self._max_offset)
+                                         period=self._period, min_offset=self._min_offset,
+                                         max_offset=self._max_offset)
         nx, ny, nz = WALL_NORMAL_W
         discrete_state.set_value(0, np.array([nx * offset, ny * offset, nz * offset]))
         discrete_state.set_value(1, np.array([float(lost), below, losses, F_hat]))
