@@ -59,6 +59,11 @@ def _simulate(args) -> int:
     m = s["metrics"]
     print(f"RMSE over state-3, raw observer: {m['rmse_raw']['total']:.3f} N, "
           f"separated: {m['rmse_separated']['total']:.3f} N")
+    fc = s.get("force_control")
+    if fc and fc["samples"]:
+        print(f"push on the wall, feedback {fc['feedback']}: error RMS "
+              f"{fc['push_error_rms']:.3f} N, peak {fc['push_error_peak']:.3f} N, "
+              f"contact losses {fc['contact_losses']}")
     if s["separation"]["failure"]:
         print(f"separation not applied: {s['separation']['failure']}")
     print(f"real-time factor: {s['real_time_factor']:.2f} "
