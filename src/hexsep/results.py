@@ -29,6 +29,12 @@ SERIES_COLUMNS = {
     "tau_aero": ("N m", "xyz"),
     "v_wind_W": ("m/s", "xyz"),
     "rotor_power": ("W", "123456"),
+    "p_WE": ("m", "xyz"),
+    "F_push_d": ("N", None),
+    "push": ("N", None),
+    "push_hat": ("N", None),
+    "push_offset": ("m", None),
+    "contact_lost": ("-", None),
 }
 
 
