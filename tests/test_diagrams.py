@@ -23,7 +23,11 @@ NAMED_BLOCKS = [
 
 # (source system, output port) -> (destination system, input port): the arrows of Fig. 1.3.
 THESIS_ARROWS = [
-    (("trajectory", "p_WD"), ("controller", "p_WD")),
+    # The set point passes the force loop's shift (zero with force_control.feedback: none).
+    (("trajectory", "p_WD"), ("set_point", "u0")),
+    (("force_controller", "p_WD_offset"), ("set_point", "u1")),
+    (("set_point", "sum"), ("controller", "p_WD")),
+    (("trajectory", "F_push_d"), ("force_controller", "F_push_d")),
     (("trajectory", "v_WD"), ("controller", "v_WD")),
     (("controller", "rotor_speed_command"), ("hexarotor", "rotor_speed_command")),
     (("hexarotor", "state"), ("controller", "plant_state")),
