@@ -8,7 +8,7 @@ from hexsep import report
 from hexsep.offline import BASELINE, reseparate, separation_windows
 from hexsep.report import wind_ic_correlations
 from hexsep.scenario import LoadScenario
-from hexsep.separation import SEPARATION_METHODS, make_separator
+from hexsep.separation import ESTIMATORS, make_separator
 from hexsep.simulate import Simulate
 from hexsep.systems.separator import (
     CALIBRATION,
@@ -27,7 +27,8 @@ def _block(**kwargs):
 
 def test_ports():
     block = _block()
-    assert block.get_input_port(0).get_name() == "F_obse"
+    assert [block.get_input_port(i).get_name() for i in range(4)] == [
+        "wrench_hat", "rotor_speeds", "plant_state", "rotor_power"]
     assert [block.get_output_port(i).get_name() for i in range(3)] == [
         "F_inte_hat", "F_aero_hat", "phase"]
 
@@ -43,10 +44,12 @@ def _drive(block, signal, t_end):
     """Feeds F_obse = signal(t), held by a sample-and-hold at T_s; returns the context."""
     simulator = Simulator(block)
     context = simulator.get_mutable_context()
-    port = block.get_input_port(0).FixValue(context, signal(0.0))
+    port = block.get_input_port(0).FixValue(context, np.r_[np.zeros(3), signal(0.0)])
+    block.get_input_port(1).FixValue(context, np.zeros(6))
+    block.get_input_port(2).FixValue(context, np.r_[1.0, np.zeros(12)])
     for k in range(1, round(t_end / 0.05) + 1):
         simulator.AdvanceTo(k * 0.05 - 1e-9)
-        port.GetMutableData().set_value(signal(k * 0.05))
+        port.GetMutableData().set_value(np.r_[np.zeros(3), signal(k * 0.05)])
     simulator.AdvanceTo(t_end)
     return context
 
@@ -60,12 +63,12 @@ def _mixture(t):
 
 def test_scheduled_phases_switch_at_the_right_samples():
     block = _block()
-    context = _drive(block, _mixture, 4.0)
+    context = _drive(block, _mixture, 4.05)
     state = block.state(context)
     assert state.phase == INTERACTION
     assert len(state.F_prio) == 40  # samples at 0, 0.05, ..., 1.95
     assert state.calibration_start == pytest.approx(2.0)
-    assert len(state.F_cali) == 40  # 2.0 ... 3.95, fit in the update at 3.95
+    assert len(state.F_cali) == 40  # 2.0 ... 3.95; fit in the update at 4.0 (first of state-3)
     assert state.diagnostics is not None and state.failure == ""
 
 
@@ -73,12 +76,12 @@ def test_outputs_pass_through_before_the_fit_and_separate_after():
     block = _block()
     context = _drive(block, _mixture, 3.0)
     assert block.state(context).phase == CALIBRATION
-    F = block.get_input_port(0).Eval(context)
+    F = block.get_input_port(0).Eval(context)[3:]
     np.testing.assert_array_equal(block.get_output_port(0).Eval(context), F)
     np.testing.assert_array_equal(block.get_output_port(1).Eval(context), 0.0)
     context = _drive(block, _mixture, 4.5)
     state = block.state(context)
-    F = block.get_input_port(0).Eval(context)
+    F = block.get_input_port(0).Eval(context)[3:]
     offline = make_separator("thesis", seed=0)
     offline.fit(state.F_prio, state.F_cali)
     inte, aero = offline.transform(F)
@@ -117,8 +120,9 @@ def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
 
 def test_offline_comparison_of_the_thesis_method_equals_the_in_loop_metrics(wind_45_run):
     methods = wind_45_run.summary["methods"]
-    assert set(methods) == {*SEPARATION_METHODS, BASELINE}
-    assert methods["thesis"] == wind_45_run.summary["metrics"]["rmse_separated"]
+    assert set(methods) == {*ESTIMATORS, BASELINE}
+    in_loop = wind_45_run.summary["metrics"]["rmse_separated"]
+    assert {k: methods["thesis"][k] for k in in_loop} == in_loop
     s, state = wind_45_run.series, wind_45_run.separator_state
     interaction = s["phase"] == 2
     baseline = s["F_obse"][interaction] - state.F_prio.mean(axis=0) - s["F_inte"][interaction]
@@ -186,4 +190,5 @@ def test_in_loop_centred_method_uses_its_offset_and_equals_the_offline_refit():
                                rtol=0, atol=1e-12)
     # Equal up to rounding: the loop re-mixes one sample at a time, the refit all at once.
     in_loop, refit = run.summary["metrics"]["rmse_separated"], run.summary["methods"]["centred"]
-    assert refit == {k: pytest.approx(v, rel=1e-12) for k, v in in_loop.items()}
+    assert {k: refit[k] for k in in_loop} == {k: pytest.approx(v, rel=1e-12)
+                                              for k, v in in_loop.items()}

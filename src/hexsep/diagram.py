@@ -22,6 +22,7 @@ from hexsep.scenario import Scenario
 from hexsep.systems.contact_sensor import InteractionSensor
 from hexsep.systems.hexarotor import HexarotorPlant
 from hexsep.systems.impedance_controller import ImpedanceController
+from hexsep.systems.observer_oracle import ObserverOracle
 from hexsep.systems.separator import DisturbanceSeparator
 from hexsep.systems.tether import TetherSource
 from hexsep.systems.trajectory import TrajectorySource, phase_start_times
@@ -41,6 +42,8 @@ LOGGED_SIGNALS = {
     "F_aero_hat": ("separator", "F_aero_hat"),
     "phase": ("separator", "phase"),
     "rotor_speeds": ("hexarotor", "rotor_speeds"),
+    "F_inte_filt": ("oracle", "F_inte_filt"),
+    "F_dist_filt": ("oracle", "F_dist_filt"),
 }
 
 
@@ -148,6 +151,8 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             scheduled_time=sp.scheduled_time,
         ),
     )
+    oracle = builder.AddNamedSystem(
+        "oracle", ObserverOracle(gain=s.observer.gain[3:], period=period))
     sensor = builder.AddNamedSystem(
         "interaction_sensor",
         InteractionSensor(
@@ -176,7 +181,15 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     connect(hexarotor.GetOutputPort("state"), tether.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("rotor_speeds"), observer.GetInputPort("rotor_speeds"))
-    connect(observer.GetOutputPort("force_hat"), separator.GetInputPort("F_obse"))
+    connect(observer.GetOutputPort("wrench_hat"), separator.GetInputPort("wrench_hat"))
+    connect(hexarotor.GetOutputPort("rotor_speeds"), separator.GetInputPort("rotor_speeds"))
+    connect(hexarotor.GetOutputPort("state"), separator.GetInputPort("plant_state"))
+    if hexarotor.HasOutputPort("rotor_power"):  # per-rotor power telemetry, where modelled
+        connect(hexarotor.GetOutputPort("rotor_power"), separator.GetInputPort("rotor_power"))
+    connect(sensor.GetOutputPort("interaction_wrench"), oracle.GetInputPort("interaction_wrench"))
+    connect(wind.GetOutputPort("F_aero_W"), oracle.GetInputPort("F_aero_W"))
+    connect(tether.GetOutputPort("F_tether_W"), oracle.GetInputPort("F_tether_W"))
+    connect(hexarotor.GetOutputPort("state"), oracle.GetInputPort("plant_state"))
     connect(hexarotor.GetOutputPort("contact_results"), sensor.GetInputPort("contact_results"))
     connect(hexarotor.GetOutputPort("state"), sensor.GetInputPort("plant_state"))
     if c.feedforward:

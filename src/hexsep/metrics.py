@@ -24,9 +24,20 @@ def rmse(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray | None = None
 
 
 def separation_metrics(series: dict) -> dict:
-    """Raw observer vs truth and separated vs truth RMSE over state-3 (phase == 2)."""
+    """State-3 (phase == 2) RMSE: raw observer, separated (the *total* error), and its split.
+
+    ``rmse_raw``: F_obse vs F_inte; ``rmse_separated``: F_inte_hat vs F_inte (total);
+    ``rmse_observer``: F_inte_filt vs F_inte, the observer's lag that no separation can
+    remove; ``rmse_separation``: F_inte_hat vs F_inte_filt, the separation's own error. The
+    last two need the oracle's F_inte_filt in the log.
+    """
     interaction = series["phase"] == 2
-    return {
+    metrics = {
         "rmse_raw": rmse(series["F_obse"], series["F_inte"], interaction),
         "rmse_separated": rmse(series["F_inte_hat"], series["F_inte"], interaction),
     }
+    if "F_inte_filt" in series:
+        metrics["rmse_observer"] = rmse(series["F_inte_filt"], series["F_inte"], interaction)
+        metrics["rmse_separation"] = rmse(series["F_inte_hat"], series["F_inte_filt"],
+                                          interaction)
+    return metrics

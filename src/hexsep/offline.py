@@ -1,23 +1,86 @@
-"""Offline re-separation of a logged run: any registered method on the same samples.
+"""Offline replay of a logged run: any registered method on the run's own samples.
 
-The time-series logger samples F_obse at the instants the in-loop DisturbanceSeparator
-does, and its phase column is the block's phase *before* that instant's update. So the
-hover window (F_prio) and the calibration window (F_cali) the block fitted on can be cut
-back out of a ``timeseries.csv``, and another method fitted on exactly the same data: this
-is how the sweep measures improved methods against the thesis's on the same runs.
+The time-series logger samples, at the instants the in-loop DisturbanceSeparator does,
+every signal the separator reads (the observer's wrench, the rotor speeds, the attitude
+and the body velocities; the rotor power where logged). :func:`replay` feeds them, one
+record at a time, through the same :func:`hexsep.separation.loop.separator_step` as the
+block (phase logic, then the method's own streaming update), so a replay of the in-loop
+method equals the loop bit for bit, and every other method runs on exactly the same data:
+this is how the sweep and ``hexsep compare`` measure methods against each other.
 """
 
 from __future__ import annotations
 
-import warnings
+import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from hexsep.metrics import rmse
-from hexsep.separation import SeparationError, SeparationWarning, make_separator
+from hexsep.separation import SeparationError, make_estimator
+from hexsep.separation.loop import SeparatorState, initial_separator_state, separator_step
+from hexsep.separation.phases import INTERACTION, PhaseConfig, calibration_samples
 
 BASELINE = "hover_baseline"
-"""Name of the no-ICA reference: F_inte_hat = F_obse - mean(F_prio)."""
+"""Name of the no-ICA reference method: F_inte_hat = F_obse - mean(F_prio)."""
+
+
+def phase_config(scenario) -> PhaseConfig:
+    """The separator's PhaseConfig of ``scenario`` (as MakeClosedLoop builds the block)."""
+    from hexsep.systems.trajectory import phase_start_times
+
+    sp = scenario.separation
+    return PhaseConfig(
+        hover_start=float(phase_start_times(scenario.trajectory)[1]),
+        calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period),
+        sample_period=sp.sample_period, trigger=sp.trigger,
+        contact_threshold=sp.contact_threshold, scheduled_time=sp.scheduled_time)
+
+
+@dataclass
+class Replay:
+    """What a replay produced: estimates per sample, the final state and the cost."""
+
+    F_inte_hat: np.ndarray  # (n, 3) [N] in B
+    F_aero_hat: np.ndarray  # (n, 3) [N] in B
+    phase: np.ndarray  # (n,) the separator's phase before each sample, as logged
+    state: SeparatorState
+    cost_per_sample: float  # [s] mean wall time of one separator_step
+
+
+def replay(series: dict, method: str, *, seed: int, config: PhaseConfig) -> Replay:
+    """Feeds the logged samples of ``series`` through ``method``, one record at a time.
+
+    ``series`` is the dict of :func:`hexsep.simulate.collect_series` or
+    :func:`hexsep.results.read_series`; ``seed`` the run's seed (FastICA's random state).
+    """
+    estimator = make_estimator(method, seed=seed)
+    state = initial_separator_state(estimator)
+    t = np.asarray(series["t"], dtype=float)
+    n = len(t)
+    wrench = np.hstack([np.asarray(series["tau_obse"], dtype=float),
+                        np.asarray(series["F_obse"], dtype=float)])
+    rotor_speeds = np.asarray(series["rotor_speeds"], dtype=float)
+    missing = [k for k in ("q_WB", "w_B", "v_B") if k not in series]
+    if missing:
+        raise SeparationError(f"the log has no {', '.join(missing)} columns (written before "
+                              "they were logged): rerun the scenario")
+    q_WB, w_B, v_B = (np.asarray(series[k], dtype=float) for k in ("q_WB", "w_B", "v_B"))
+    power = series.get("rotor_power")
+    F_inte_hat, F_aero_hat, phase = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
+    start = time.perf_counter()
+    for k in range(n):
+        phase[k] = state.phase
+        state, F_inte_hat[k], F_aero_hat[k] = separator_step(
+            config, estimator, state, t[k], wrench[k], rotor_speeds[k], q_WB[k], w_B[k],
+            v_B[k], None if power is None else np.asarray(power[k], dtype=float))
+    cost = (time.perf_counter() - start) / max(n, 1)
+    return Replay(F_inte_hat, F_aero_hat, phase, state, cost)
+
+
+def legacy_config(hover_start: float, calibration_samples: int) -> PhaseConfig:
+    """The default contact-triggered PhaseConfig with the given hover start and length."""
+    return PhaseConfig(hover_start=hover_start, calibration_samples=calibration_samples)
 
 
 def separation_windows(
@@ -40,26 +103,29 @@ def separation_windows(
 
 
 def reseparate(
-    series: dict, method: str, *, seed: int, hover_start: float, calibration_samples: int
+    series: dict, method: str, *, seed: int, hover_start: float, calibration_samples: int,
+    config: PhaseConfig | None = None,
 ) -> np.ndarray:
-    """F_inte_hat over the whole run for ``method`` fitted on the run's own windows.
+    """F_inte_hat over the whole run for ``method`` replayed on the run's own samples.
 
-    Before the interaction phase (phase < 2) the estimate is F_obse, as in the loop.
-    ``method`` is a registered separation method or ``BASELINE``.
+    ``config`` defaults to the contact trigger with ``hover_start`` and
+    ``calibration_samples``. Before the interaction phase the estimate is F_obse.
     """
-    F_prio, F_cali = separation_windows(series, hover_start, calibration_samples)
-    F = np.asarray(series["F_obse"], dtype=float)
-    interaction = np.asarray(series["phase"]) == 2
-    estimate = F.copy()
-    if method == BASELINE:
-        estimate[interaction] = F[interaction] - F_prio.mean(axis=0)
-        return estimate
-    separator = make_separator(method, seed=seed)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", SeparationWarning)
-        separator.fit(F_prio, F_cali)
-    estimate[interaction] = separator.transform(F[interaction])[0]
-    return estimate
+    config = config or legacy_config(hover_start, calibration_samples)
+    return replay(series, method, seed=seed, config=config).F_inte_hat
+
+
+def method_errors(series: dict, F_inte_hat: np.ndarray) -> dict:
+    """State-3 RMSE of an estimate: vs F_inte (the rmse dict) plus ``separation`` vs F_inte_filt.
+
+    The logged phase decides state-3 (phase == 2). ``separation`` is absent from a log
+    without F_inte_filt.
+    """
+    interaction = np.asarray(series["phase"]) == INTERACTION
+    errors = rmse(F_inte_hat, series["F_inte"], interaction)
+    if "F_inte_filt" in series:
+        errors["separation"] = rmse(F_inte_hat, series["F_inte_filt"], interaction)
+    return errors
 
 
 def compare_methods(
@@ -67,21 +133,24 @@ def compare_methods(
     methods: list[str],
     *,
     seed: int,
-    hover_start: float,
-    calibration_samples: int,
+    hover_start: float | None = None,
+    calibration_samples: int | None = None,
+    config: PhaseConfig | None = None,
 ) -> dict:
-    """RMSE over state-3 of each method re-fitted offline: {method: rmse dict or {"error"}}.
+    """State-3 errors of each method replayed offline: {method: errors or {"error": ...}}.
 
-    A method that cannot fit gets {"error": message} instead of a crash.
+    Errors as :func:`method_errors`, plus ``bad_samples`` and ``failure``. A method that
+    cannot run gets {"error": message} instead of a crash.
     """
-    interaction = np.asarray(series["phase"]) == 2
+    config = config or legacy_config(hover_start, calibration_samples)
     results = {}
     for method in methods:
         try:
-            estimate = reseparate(series, method, seed=seed, hover_start=hover_start,
-                                  calibration_samples=calibration_samples)
+            run = replay(series, method, seed=seed, config=config)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
             results[method] = {"error": f"{type(e).__name__}: {e}"}
             continue
-        results[method] = rmse(estimate, series["F_inte"], interaction)
+        results[method] = {**method_errors(series, run.F_inte_hat),
+                           "bad_samples": run.state.stream.bad_samples,
+                           "failure": run.state.failure}
     return results

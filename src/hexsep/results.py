@@ -26,6 +26,11 @@ SERIES_COLUMNS = {
     "F_inte_hat": ("N", "xyz"),
     "F_aero_hat": ("N", "xyz"),
     "rotor_speeds": ("rad/s", "123456"),
+    "q_WB": ("-", ("w", "x", "y", "z")),
+    "w_B": ("rad/s", "xyz"),
+    "v_B": ("m/s", "xyz"),
+    "F_inte_filt": ("N", "xyz"),
+    "F_dist_filt": ("N", "xyz"),
 }
 
 
@@ -85,18 +90,28 @@ def write_series(path: Path, series: dict) -> None:
 
     def write(f):
         f.write(",".join(column_names()) + "\n")
-        np.savetxt(f, table, delimiter=",", fmt="%.10g")
+        # 17 significant digits: the file holds every double exactly, so an offline replay
+        # of the log equals the run bit for bit.
+        np.savetxt(f, table, delimiter=",", fmt="%.17g")
 
     _atomic_write(Path(path), write)
 
 
 def read_series(path: Path) -> dict:
-    """Reads a time-series CSV back into the dict of arrays :func:`write_series` took."""
+    """Reads a time-series CSV back into the dict of arrays :func:`write_series` took.
+
+    Columns are found by their header cells; a group missing from the file (a log written
+    before it existed) is left out of the dict.
+    """
+    with open(path) as f:
+        header = f.readline().strip().split(",")
     table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    series, column = {}, 0
-    for name, (_, parts) in SERIES_COLUMNS.items():
-        width = 1 if parts is None else len(parts)
-        block = table[:, column:column + width]
+    index = {cell: i for i, cell in enumerate(header)}
+    series = {}
+    for name, (unit, parts) in SERIES_COLUMNS.items():
+        cells = [f"{name} [{unit}]"] if parts is None else [f"{name}_{p} [{unit}]" for p in parts]
+        if not all(cell in index for cell in cells):
+            continue
+        block = table[:, [index[cell] for cell in cells]]
         series[name] = block[:, 0] if parts is None else block
-        column += width
     return series

@@ -71,7 +71,7 @@ class ObserverParams:
 class SeparationParams:
     """Disturbance separation (§3.2, SPEC §3.7)."""
 
-    method: str = "thesis"  # a name in hexsep.separation.SEPARATION_METHODS
+    method: str = "thesis"  # a name in hexsep.separation.ESTIMATORS
     sample_period: float = 0.05  # [s] T_s, the thesis's 50 ms
     calibration_duration: float = 15.0  # [s] length of state-2
     trigger: str = "contact"  # "contact" (from the observed force) or "scheduled"
@@ -228,11 +228,11 @@ def ValidateScenario(s: Scenario) -> None:
         raise ConfigError("separation.calibration_duration must be > 0 [s]")
     if not (math.isfinite(sp.contact_threshold) and sp.contact_threshold > 0):
         raise ConfigError("separation.contact_threshold must be > 0 [N]")
-    from hexsep.separation import SEPARATION_METHODS
+    from hexsep.separation import ESTIMATORS
 
-    if sp.method not in SEPARATION_METHODS:
+    if sp.method not in ESTIMATORS:
         raise ConfigError(
-            f"separation.method {sp.method!r} unknown; known: {', '.join(SEPARATION_METHODS)}"
+            f"separation.method {sp.method!r} unknown; known: {', '.join(ESTIMATORS)}"
         )
 
 

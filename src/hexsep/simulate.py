@@ -17,11 +17,11 @@ from hexsep.kinematics import (
     tilt_angle,
 )
 from hexsep.metrics import separation_metrics
-from hexsep.offline import BASELINE, compare_methods
+from hexsep.offline import compare_methods, phase_config
 from hexsep.results import write_series, write_summary, write_text
 from hexsep.scenario import Scenario, ScenarioHash
-from hexsep.separation import SEPARATION_METHODS
-from hexsep.systems.separator import calibration_samples
+from hexsep.separation import ESTIMATORS
+from hexsep.separation.stream import body_velocities
 from hexsep.systems.trajectory import PHASE_NAMES, phase_start_times
 
 MAX_DISTANCE = 100.0  # [m] from the origin before a run counts as diverged
@@ -70,6 +70,8 @@ def collect_series(loop: ClosedLoop, context) -> dict:
     t = logs["state"].sample_times()[:n].copy()
     x = data["state"]
     R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
+    # Row by row with the separator block's own function, so the log equals its inputs.
+    velocities = np.array([body_velocities(row) for row in x]).reshape(n, 2, 3)
     return {
         "t": t,
         "phase": data["phase"][:, 0].copy(),
@@ -85,6 +87,12 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
         "rotor_speeds": data["rotor_speeds"].copy(),
+        "q_WB": x[:, 0:4].copy(),
+        "w_B": velocities[:, 0],
+        "v_B": velocities[:, 1],
+        "F_inte_filt": data["F_inte_filt"].copy(),
+        "F_dist_filt": data["F_dist_filt"].copy(),
+        **({"rotor_power": data["rotor_power"].copy()} if "rotor_power" in data else {}),
     }
 
 
@@ -93,12 +101,9 @@ def _first_time(series: dict, phase: int) -> float | None:
     return float(series["t"][hits[0]]) if len(hits) else None
 
 
-def _compare_methods(scenario: Scenario, series: dict, starts) -> dict:
-    sp = scenario.separation
-    return compare_methods(
-        series, [*sorted(SEPARATION_METHODS), BASELINE], seed=scenario.seed,
-        hover_start=float(starts[1]),
-        calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period))
+def _compare_methods(scenario: Scenario, series: dict) -> dict:
+    return compare_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
+                           config=phase_config(scenario))
 
 
 def summarize(
@@ -128,11 +133,13 @@ def summarize(
             series["F_inte"][interaction].mean(axis=0) if interaction.any() else None
         ),
         "metrics": separation_metrics(series),
-        "methods": _compare_methods(scenario, series, starts) if diagnostics is not None else {},
+        "methods": _compare_methods(scenario, series) if interaction.any() else {},
         "separation": {
             "method": scenario.separation.method,
-            "fitted": diagnostics is not None,
+            "fitted": separator_state.fitted,
             "failure": separator_state.failure,
+            "bad_samples": separator_state.stream.bad_samples,
+            "events": list(separator_state.stream.events),
             "samples_prio": len(separator_state.F_prio),
             "samples_cali": len(separator_state.F_cali),
             "diagnostics": None if diagnostics is None else diagnostics.to_dict(),

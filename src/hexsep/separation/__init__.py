@@ -6,9 +6,18 @@ Split the observed disturbance force in the body frame B [N] into an interaction
     separator = make_separator("thesis", seed=scenario_seed)
     diagnostics = separator.fit(F_prio, F_cali)      # (n1, 3), (n2, 3) at T_s = 50 ms
     F_inte_hat, F_aero_hat = separator.transform(F_obse)
+
+Every method is also a streaming estimator (``hexsep.separation.stream``), fed one sample
+record at a time, in the loop and offline alike::
+
+    estimator = make_estimator("thesis", seed=scenario_seed)
+    state = initial_stream_state(estimator)
+    state, F_inte_hat, F_aero_hat = advance(estimator, state, record)
 """
 
-from hexsep.separation.centred import CentredSeparator
+from hexsep.separation.baseline import HoverBaselineEstimator
+from hexsep.separation.calibration_fit import CalibrationFitEstimator, WindowFitState
+from hexsep.separation.centred import CentredEstimator, CentredSeparator
 from hexsep.separation.core import (
     MIN_CALIBRATION_SAMPLES,
     MIN_PRIOR_SAMPLES,
@@ -24,9 +33,32 @@ from hexsep.separation.core import (
     window_spectra,
 )
 from hexsep.separation.registry import SEPARATION_METHODS, make_separator, register_method
-from hexsep.separation.thesis import ThesisSeparator
+from hexsep.separation.stream import (
+    ESTIMATORS,
+    Estimator,
+    SampleRecord,
+    StreamState,
+    advance,
+    initial_stream_state,
+    make_estimator,
+    register_estimator,
+)
+from hexsep.separation.thesis import ThesisEstimator, ThesisSeparator
 
 __all__ = [
+    "ESTIMATORS",
+    "CalibrationFitEstimator",
+    "CentredEstimator",
+    "Estimator",
+    "HoverBaselineEstimator",
+    "SampleRecord",
+    "StreamState",
+    "ThesisEstimator",
+    "WindowFitState",
+    "advance",
+    "initial_stream_state",
+    "make_estimator",
+    "register_estimator",
     "CentredSeparator",
     "MIN_CALIBRATION_SAMPLES",
     "MIN_PRIOR_SAMPLES",

@@ -27,7 +27,8 @@ from numpy.typing import NDArray
 
 from hexsep.separation.core import window_spectra
 from hexsep.separation.registry import register_method
-from hexsep.separation.thesis import ThesisSeparator
+from hexsep.separation.stream import register_estimator
+from hexsep.separation.thesis import ThesisEstimator, ThesisSeparator
 
 
 @register_method("centred")
@@ -53,3 +54,11 @@ class CentredSeparator(ThesisSeparator):
     def offset(self, F_prio: NDArray[np.float64], mu: NDArray[np.float64]) -> NDArray[np.float64]:
         """mu - mean(F_prio): the mean interaction force over calibration [N]."""
         return mu - F_prio.mean(axis=0)
+
+
+@register_estimator("centred")
+class CentredEstimator(ThesisEstimator):
+    """The ``centred`` method as a streaming estimator (:class:`CentredSeparator`, fitted once
+    on the hover and calibration windows)."""
+
+    separator_class = CentredSeparator

@@ -25,7 +25,9 @@ from hexsep.separation.core import (
     similarity_coefficients,
     unmix,
 )
+from hexsep.separation.calibration_fit import CalibrationFitEstimator
 from hexsep.separation.registry import register_method
+from hexsep.separation.stream import SampleRecord, register_estimator
 
 
 @register_method("thesis")
@@ -145,3 +147,18 @@ class ThesisSeparator(Separator):
         check_finite(F_obse, "F_obse")
         d = self.diagnostics
         return separate(F_obse, d.W, d.mu, d.A_filt, d.offset)
+
+
+@register_estimator("thesis")
+class ThesisEstimator(CalibrationFitEstimator):
+    """The thesis's method as a streaming estimator: :class:`ThesisSeparator` fitted once on
+    the hover and calibration windows of F_obse, then eq. 3.2-3.3 on every interaction
+    sample."""
+
+    separator_class: type[ThesisSeparator] = ThesisSeparator
+
+    def fit(self, prio: NDArray[np.float64], cali: NDArray[np.float64]) -> SeparationDiagnostics:
+        return self.separator_class(seed=self.seed).fit(prio, cali)
+
+    def estimate(self, fit: SeparationDiagnostics, record: SampleRecord):
+        return separate(record.F, fit.W, fit.mu, fit.A_filt, fit.offset)

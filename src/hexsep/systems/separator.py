@@ -1,75 +1,62 @@
 """The disturbance-separation block in the loop (§3.2, Fig. 3.2-3.4, SPEC §3.7).
 
-Wraps the numpy/scikit-learn core of :mod:`hexsep.separation`: the block only
-samples, keeps the buffers in the Context and decides the state; every number
-comes from the core, so the in-loop result equals an offline fit on the same
-samples bit for bit.
+A thin Drake wrapper of :func:`hexsep.separation.loop.separator_step`: the block reads its
+input ports, calls the step (phase logic, then the method's own streaming ``update``) and
+keeps the returned state in its abstract state. Every number comes from the numpy core, so
+the offline replay of the logged signals (:mod:`hexsep.offline`) equals the loop bit for bit.
 """
 
 from __future__ import annotations
 
-import copy
-import warnings
-from dataclasses import dataclass, field
-
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from hexsep.separation import SeparationDiagnostics, SeparationWarning, make_separator, separate
+from hexsep.separation import SeparationDiagnostics, make_estimator
+from hexsep.separation.loop import SeparatorState, initial_separator_state, separator_step
+from hexsep.separation.phases import (
+    CALIBRATION,
+    HOVER,
+    INTERACTION,
+    PHASE_LABELS,
+    PhaseConfig,
+    calibration_samples,
+    contact_detected,
+)
+from hexsep.separation.stream import body_velocities
 
-HOVER, CALIBRATION, INTERACTION = 0, 1, 2
-PHASE_LABELS = ("hover", "calibration", "interaction")
-
-
-@dataclass
-class SeparatorState:
-    """The block's abstract state: buffers, current separation state and the fit."""
-
-    phase: int = HOVER
-    calibration_start: float = float("nan")  # [s]
-    F_prio: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [N] in B
-    F_cali: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [N] in B
-    diagnostics: SeparationDiagnostics | None = None
-    failure: str = ""  # why no separation is applied after calibration, if so
-
-    def __deepcopy__(self, memo):
-        # Buffers are only ever replaced, never edited in place: a shallow copy is a true copy.
-        return copy.copy(self)
-
-
-def calibration_samples(calibration_duration: float, sample_period: float) -> int:
-    """Samples in the calibration window: round(duration / T_s), at least one."""
-    return max(1, round(calibration_duration / sample_period))
-
-
-def contact_detected(F_obse: np.ndarray, F_prio: np.ndarray, threshold: float) -> bool:
-    """True when the force along body +y (the end-effector axis) leaves the hover baseline.
-
-    The baseline is the mean of the hover samples; the jump is |F_y - mean(F_prio_y)| > threshold.
-    """
-    if len(F_prio) == 0:
-        return False
-    return abs(F_obse[1] - F_prio[:, 1].mean()) > threshold
+__all__ = [
+    "CALIBRATION",
+    "HOVER",
+    "INTERACTION",
+    "PHASE_LABELS",
+    "DisturbanceSeparator",
+    "SeparatorState",
+    "calibration_samples",
+    "contact_detected",
+]
 
 
 class DisturbanceSeparator(LeafSystem):
-    """Splits the observed force F_obse (B, N) into interaction and "other" (wind) parts.
+    """Splits the observed wrench into interaction and "other" (wind) forces, in B [N].
 
-    Every ``sample_period`` (T_s = 50 ms) the block samples F_obse:
-    state-1 hover (from ``hover_start``) fills F_prio; on contact (a jump of
-    F_obse along body +y over the hover baseline by ``contact_threshold``), or
-    at ``scheduled_time``, state-2 calibration fills F_cali for
-    ``calibration_duration`` (round(duration / T_s) samples); then the fit runs once in the
-    update that takes the last calibration sample, and
-    state-3 applies eq. 3.2-3.3. Before a successful fit the outputs pass
-    F_obse through (F_inte_hat = F_obse, F_aero_hat = 0). A failed fit never
-    stops the simulation: the cause is kept in the state (:meth:`failure`).
+    Every ``sample_period`` (T_s = 50 ms) the block takes one sample of its inputs: the
+    phase logic (:func:`hexsep.separation.phases.next_phase`: hover from ``hover_start``,
+    calibration on contact or at ``scheduled_time`` for ``calibration_duration``, then
+    interaction) labels it, and the method ``method`` (a registered streaming estimator)
+    updates its state with it. The outputs are the method's estimate for the current input
+    values given the state so far, i.e. what the update at this instant computes (one cache
+    entry serves both). A bad sample or a failing method never stops the simulation: it is
+    recorded in the state and the sample passed through (F_inte_hat = F_obse, F_aero_hat = 0).
+    ``rotor_power`` is optional: left unconnected, methods get None.
 
     .. pydrake_system::
         name: DisturbanceSeparator
         input_ports:
-        - F_obse
+        - wrench_hat
+        - rotor_speeds
+        - plant_state
+        - rotor_power
         output_ports:
         - F_inte_hat
         - F_aero_hat
@@ -82,84 +69,70 @@ class DisturbanceSeparator(LeafSystem):
         scheduled_time: float = 0.0,
     ):
         super().__init__()
-        self._method = method
-        self._seed = seed
-        self._hover_start = hover_start
-        self._calibration_samples = calibration_samples(calibration_duration, sample_period)
-        self._trigger = trigger
-        self._threshold = contact_threshold
-        self._scheduled_time = scheduled_time
-        self._half_period = 0.5 * sample_period
-        self._F_obse = self.DeclareVectorInputPort("F_obse", 3)
-        self._state_index = self.DeclareAbstractState(AbstractValue.Make(SeparatorState()))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(sample_period, 0.0, self._sample)
-        prerequisites = {self._F_obse.ticket(), self.abstract_state_ticket(self._state_index)}
+        self._estimator = make_estimator(method, seed=seed)
+        self._config = PhaseConfig(
+            hover_start=hover_start,
+            calibration_samples=calibration_samples(calibration_duration, sample_period),
+            sample_period=sample_period, trigger=trigger, contact_threshold=contact_threshold,
+            scheduled_time=scheduled_time)
+        self._wrench = self.DeclareVectorInputPort("wrench_hat", 6)
+        self._rotor_speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
+        self._plant_state = self.DeclareVectorInputPort("plant_state", 13)
+        self._rotor_power = self.DeclareVectorInputPort("rotor_power", 6)
+        self._state_index = self.DeclareAbstractState(
+            AbstractValue.Make(initial_separator_state(self._estimator)))
+        state_ticket = self.abstract_state_ticket(self._state_index)
+        self._step = self.DeclareCacheEntry(
+            "separator_step",
+            ValueProducer(allocate=lambda: AbstractValue.Make((None, None, None)),
+                          calc=lambda c, v: v.set_value(self._calc_step(c))),
+            {self.time_ticket(), state_ticket, self._wrench.ticket(),
+             self._rotor_speeds.ticket(), self._plant_state.ticket(),
+             self._rotor_power.ticket()})
+        self.DeclarePeriodicUnrestrictedUpdateEvent(sample_period, 0.0, self._update)
+        step_ticket = {self._step.ticket()}
         self.DeclareVectorOutputPort(
-            "F_inte_hat", 3, self._calc_inte, prerequisites_of_calc=prerequisites
-        )
+            "F_inte_hat", 3, lambda c, o: o.set_value(self._step.Eval(c)[1]),
+            prerequisites_of_calc=step_ticket)
         self.DeclareVectorOutputPort(
-            "F_aero_hat", 3, self._calc_aero, prerequisites_of_calc=prerequisites
-        )
+            "F_aero_hat", 3, lambda c, o: o.set_value(self._step.Eval(c)[2]),
+            prerequisites_of_calc=step_ticket)
         self.DeclareVectorOutputPort(
             "phase", 1, lambda c, o: o.SetAtIndex(0, self.state(c).phase),
-            prerequisites_of_calc={self.abstract_state_ticket(self._state_index)},
-        )
+            prerequisites_of_calc={state_ticket})
+
+    @property
+    def estimator(self):
+        """The method's estimator object (configuration only; its state is in the Context)."""
+        return self._estimator
+
+    @property
+    def phase_config(self) -> PhaseConfig:
+        """The phase logic's configuration."""
+        return self._config
 
     def state(self, context) -> SeparatorState:
-        """The block's state in ``context`` (buffers, phase, diagnostics)."""
+        """The block's state in ``context`` (phase logic and the method's stream state)."""
         return context.get_abstract_state(self._state_index).get_value()
 
     def diagnostics(self, context) -> SeparationDiagnostics | None:
-        """The fit's diagnostics once calibration has ended and the fit succeeded."""
+        """The ICA fit's diagnostics once it has run and succeeded (ICA methods only)."""
         return self.state(context).diagnostics
 
     def failure(self, context) -> str:
-        """Why the fit failed ('' if it did not, or has not run yet)."""
+        """Why the method passes samples through ('' if it does not)."""
         return self.state(context).failure
 
-    def _sample(self, context, state):
-        t = context.get_time()
-        if t < self._hover_start - self._half_period:
-            return
-        old = self.state(context)
-        F = self._F_obse.Eval(context)
-        new = copy.copy(old)
-        if old.phase == HOVER:
-            if self._trigger == "scheduled":
-                start = t >= self._scheduled_time - self._half_period
-            else:
-                start = contact_detected(F, old.F_prio, self._threshold)
-            if start:
-                new.phase = CALIBRATION
-                new.calibration_start = t
-            else:
-                new.F_prio = np.vstack([old.F_prio, F])
-        if new.phase == CALIBRATION:
-            new.F_cali = np.vstack([old.F_cali, F])
-            if len(new.F_cali) >= self._calibration_samples:
-                self._fit(new)
-                new.phase = INTERACTION
-        if new.phase != old.phase or new.F_prio is not old.F_prio or new.F_cali is not old.F_cali:
-            state.get_mutable_abstract_state(self._state_index).set_value(new)
+    def _calc_step(self, context):
+        x = self._plant_state.Eval(context)
+        w_B, v_B = body_velocities(x)
+        power = (self._rotor_power.Eval(context) if self._rotor_power.HasValue(context)
+                 else None)
+        return separator_step(
+            self._config, self._estimator, self.state(context), context.get_time(),
+            self._wrench.Eval(context), self._rotor_speeds.Eval(context), x[0:4], w_B, v_B,
+            power)
 
-    def _fit(self, new: SeparatorState) -> None:
-        separator = make_separator(self._method, seed=self._seed)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", SeparationWarning)
-                new.diagnostics = separator.fit(new.F_prio, new.F_cali)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
-            new.failure = f"{type(e).__name__}: {e}"
-
-    def _inte(self, context) -> np.ndarray:
-        F = self._F_obse.Eval(context)
-        d = self.state(context).diagnostics
-        if d is None:
-            return F
-        return separate(F, d.W, d.mu, d.A_filt, d.offset)[0]
-
-    def _calc_inte(self, context, output):
-        output.set_value(self._inte(context))
-
-    def _calc_aero(self, context, output):
-        output.set_value(self._F_obse.Eval(context) - self._inte(context))
+    def _update(self, context, state):
+        state.get_mutable_abstract_state(self._state_index).set_value(
+            self._step.Eval(context)[0])
