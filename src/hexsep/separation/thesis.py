@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.decomposition import FastICA
 from sklearn.exceptions import ConvergenceWarning
 
+from hexsep.separation.calibration_fit import CalibrationFitEstimator
 from hexsep.separation.core import (
     MIN_CALIBRATION_SAMPLES,
     MIN_PRIOR_SAMPLES,
@@ -25,7 +26,6 @@ from hexsep.separation.core import (
     similarity_coefficients,
     unmix,
 )
-from hexsep.separation.calibration_fit import CalibrationFitEstimator
 from hexsep.separation.registry import register_method
 from hexsep.separation.stream import SampleRecord, register_estimator
 

@@ -8,7 +8,6 @@ the offline replay of the logged signals (:mod:`hexsep.offline`) equals the loop
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 

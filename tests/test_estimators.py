@@ -1,0 +1,294 @@
+"""The streaming estimator interface: every method on known mixtures, bad samples, and the
+in-loop block equal to the offline replay bit for bit (for every registered method)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hexsep.offline import phase_config, replay
+from hexsep.results import read_series, write_series
+from hexsep.scenario import LoadScenario
+from hexsep.separation import ESTIMATORS, Estimator, make_estimator, register_estimator
+from hexsep.separation.loop import initial_separator_state, separator_step
+from hexsep.separation.phases import (
+    CALIBRATION,
+    HOVER,
+    INTERACTION,
+    TAKEOFF,
+    PhaseConfig,
+    PhaseState,
+    next_phase,
+)
+from hexsep.separation.stream import (
+    ESTIMATORS as STREAM_ESTIMATORS,
+)
+from hexsep.separation.stream import (
+    advance,
+    initial_stream_state,
+    make_record,
+    pass_through,
+)
+from hexsep.simulate import Simulate
+
+T_S = 0.05
+A_CONTACT = np.array([[0.2, 0.1], [1.0, 0.0], [0.1, 1.0]])  # columns: normal, friction-like
+A_WIND = np.array([0.8, 0.5, 0.05])
+
+
+def sources(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(contact (n, 2), wind (n,)): a square push, a sinus, and a heavy-tailed wind."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * T_S
+    push = 3.0 + np.sign(np.sin(2 * np.pi * 0.2 * t + 0.3))
+    slide = 0.8 * np.sin(2 * np.pi * 0.7 * t)
+    wind = 0.6 * rng.laplace(size=n)
+    return np.column_stack([push, slide]), wind
+
+
+def mixture_records(n_prio=200, n_cali=300, n_inte=300, seed=0):
+    """Records of a known mixture and the true interaction force of each.
+
+    Hover: wind only. Calibration and interaction: contact (two sources through A_CONTACT)
+    plus wind. Torques: the contact's moment about a lever (0, 0.5, 0) m, none from the wind.
+    """
+    n = n_prio + n_cali + n_inte
+    contact, wind = sources(n, seed)
+    contact[:n_prio] = 0.0
+    F_inte = contact @ A_CONTACT.T
+    F = F_inte + np.outer(wind, A_WIND)
+    tau = np.cross(np.array([0.0, 0.5, 0.0]), F_inte)
+    phases = [HOVER] * n_prio + [CALIBRATION] * n_cali + [INTERACTION] * n_inte
+    records = [make_record(k * T_S, phases[k], np.r_[tau[k], F[k]], np.full(6, 760.0),
+                           np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), np.full(6, 50.0))
+               for k in range(n)]
+    return records, F_inte
+
+
+def run_records(method: str, records, seed=0):
+    estimator = make_estimator(method, seed=seed)
+    state = initial_stream_state(estimator)
+    out = []
+    for record in records:
+        state, inte, aero = advance(estimator, state, record)
+        out.append((inte, aero))
+    inte = np.array([o[0] for o in out])
+    aero = np.array([o[1] for o in out])
+    return state, inte, aero
+
+
+def test_registered_methods_include_the_ported_ones():
+    assert {"thesis", "centred", "hover_baseline"} <= set(ESTIMATORS)
+    assert ESTIMATORS is STREAM_ESTIMATORS
+    with pytest.raises(ValueError, match="unknown separation method 'nope'; known methods:"):
+        make_estimator("nope")
+
+
+@pytest.mark.parametrize("method", sorted(ESTIMATORS))
+def test_every_method_passes_through_before_interaction_and_splits_exactly(method):
+    records, _ = mixture_records()
+    state, inte, aero = run_records(method, records)
+    F = np.array([r.F for r in records])
+    before = np.array([r.phase != INTERACTION for r in records])
+    np.testing.assert_array_equal(inte[before], F[before])
+    np.testing.assert_array_equal(aero[before], 0.0)
+    np.testing.assert_allclose(inte + aero, F, rtol=0, atol=1e-12)
+    assert state.bad_samples == 0 and state.failures == 0
+
+
+def test_hover_baseline_subtracts_the_hover_mean():
+    records, _ = mixture_records()
+    _, inte, _ = run_records("hover_baseline", records)
+    F = np.array([r.F for r in records])
+    hover = F[:200]
+    mean = [sum(hover[:, j]) / len(hover) for j in range(3)]  # by hand, not np.mean
+    np.testing.assert_allclose(inte[500:], F[500:] - mean, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["centred", "thesis"])
+def test_ica_methods_recover_the_contact_of_a_known_mixture(method):
+    """Three sources in three channels, the wind alone in hover: the wind IC is removed."""
+    records, F_inte = mixture_records()
+    state, inte, _ = run_records(method, records)
+    err = inte[500:] - F_inte[500:]
+    wind_error = np.array([r.F for r in records])[500:] - F_inte[500:]
+    if method == "centred":
+        # Fluctuation and offset right: the error is a small fraction of the wind's.
+        assert np.sqrt(np.mean(err**2)) < 0.15 * np.sqrt(np.mean(wind_error**2))
+    else:
+        # The thesis's offset mu keeps the calibration mean of the wind (and, with the
+        # chosen IC zeroed, part of the contact's mean); its fluctuations are removed.
+        centred = err - err.mean(axis=0)
+        wind_fluct = wind_error - wind_error.mean(axis=0)
+        assert np.sqrt(np.mean(centred**2)) < 0.15 * np.sqrt(np.mean(wind_fluct**2))
+    assert state.method.fit is not None
+
+
+@pytest.mark.parametrize("method", sorted(ESTIMATORS))
+def test_nan_samples_are_recorded_and_never_stop_the_loop(method):
+    records, _ = mixture_records()
+    bad = [50, 350, 650]
+    for k in bad:
+        r = records[k]
+        records[k] = make_record(r.t, r.phase, np.r_[r.tau, np.nan, r.F[1], r.F[2]],
+                                 r.rotor_speeds, r.q_WB, r.w_B, r.v_B, r.rotor_power)
+    state, inte, aero = run_records(method, records)
+    assert state.bad_samples == len(bad)
+    assert "non-finite" in state.events[0] and "t = 2.500 s" in state.events[0]
+    assert np.isnan(inte[650, 0]) and np.all(aero[650] == 0)  # passed through
+    good = np.ones(len(records), bool)
+    good[bad] = False
+    assert np.all(np.isfinite(inte[good]))
+
+
+@pytest.mark.parametrize("method", sorted(ESTIMATORS))
+def test_short_or_rank_deficient_windows_are_recorded_and_passed_through(method):
+    # Two hover and three calibration samples: too short for any fit.
+    records, _ = mixture_records(n_prio=2, n_cali=3, n_inte=20)
+    state, inte, _ = run_records(method, records)
+    F = np.array([r.F for r in records])
+    if method == "hover_baseline":  # needs only one hover sample
+        np.testing.assert_allclose(inte[5:], F[5:] - F[:2].mean(axis=0), atol=1e-12)
+    else:
+        np.testing.assert_array_equal(inte, F)
+        failure = getattr(state.method, "failure", "") or " ".join(state.events)
+        assert failure, "the failure is recorded"
+    # Rank-deficient calibration: the z channel constant.
+    records, _ = mixture_records(n_prio=60, n_cali=60, n_inte=20)
+    records = [make_record(r.t, r.phase, np.r_[r.tau, r.F[0], r.F[1], 0.0], r.rotor_speeds,
+                           r.q_WB, r.w_B, r.v_B) for r in records]
+    state, inte, _ = run_records(method, records)
+    assert np.all(np.isfinite(inte))
+    if method != "hover_baseline":
+        failure = getattr(state.method, "failure", "") or " ".join(state.events)
+        assert failure
+
+
+def test_a_method_that_needs_rotor_power_gets_none_gracefully():
+    @register_estimator("test-power")
+    class PowerMethod(Estimator):
+        reads = ("rotor_power",)
+
+        def initial_state(self):
+            return 0
+
+        def update(self, state, record):
+            return state + 1, record.F - record.rotor_power[:3] * 0.0, np.zeros(3)
+
+    try:
+        records, _ = mixture_records(n_prio=5, n_cali=5, n_inte=5)
+        no_power = [make_record(r.t, r.phase, r.wrench, r.rotor_speeds, r.q_WB, r.w_B, r.v_B,
+                                None) for r in records]
+        state, inte, _ = run_records("test-power", no_power)
+        assert state.bad_samples == 15 and state.method == 0
+        assert "missing rotor_power" in state.events[0]
+        np.testing.assert_array_equal(inte, [r.F for r in records])
+        state, _, _ = run_records("test-power", records)
+        assert state.bad_samples == 0 and state.method == 15
+    finally:
+        ESTIMATORS.pop("test-power", None)
+
+
+def test_a_method_that_raises_is_recorded_and_passed_through():
+    @register_estimator("test-raises")
+    class Raises(Estimator):
+        def initial_state(self):
+            return None
+
+        def update(self, state, record):
+            if record.t >= 0.5:
+                raise ArithmeticError("boom")
+            return state, np.zeros(3), np.array(record.F)
+
+    try:
+        records, _ = mixture_records(n_prio=10, n_cali=10, n_inte=10)
+        state, inte, _ = run_records("test-raises", records)
+        assert state.failures == 1 and "ArithmeticError: boom" in state.events[0]
+        np.testing.assert_array_equal(inte[:10], 0.0)
+        np.testing.assert_array_equal(inte[10:], [r.F for r in records[10:]])
+    finally:
+        ESTIMATORS.pop("test-raises", None)
+
+
+def test_phase_logic_windows_and_trigger():
+    config = PhaseConfig(hover_start=1.0, calibration_samples=3, contact_threshold=1.0)
+    state = PhaseState()
+    phases = []
+    forces = ([np.zeros(3)] * 30 + [np.array([0.0, np.nan, 0.0])]
+              + [np.array([0.0, 2.5, 0.0])] * 5)
+    for k, F in enumerate(forces):
+        phase, state = next_phase(config, state, k * T_S, F)
+        phases.append(phase)
+    assert phases[:20] == [TAKEOFF] * 20
+    assert phases[20:30] == [HOVER] * 10
+    assert phases[30] == HOVER and len(state.hover_F_y) == 10  # NaN: no trigger, not in mean
+    assert phases[31:34] == [CALIBRATION] * 3 and phases[34:] == [INTERACTION] * 2
+    assert state.calibration_start == pytest.approx(31 * T_S)
+
+
+def test_sample_record_views():
+    r = make_record(0.0, 0, np.arange(6.0), np.zeros(6), np.array([0.0, 0.0, 0.0, 1.0]),
+                    np.zeros(3), np.zeros(3))
+    np.testing.assert_array_equal(r.tau, [0, 1, 2])
+    np.testing.assert_array_equal(r.F, [3, 4, 5])
+    np.testing.assert_allclose(r.R_WB, np.diag([-1.0, -1.0, 1.0]), atol=1e-15)  # 180 deg z
+    assert pass_through(r)[0].tolist() == [3, 4, 5] and r.rotor_power is None
+
+
+# In the loop == offline ------------------------------------------------------------------
+
+SHORT = ["{duration: 26.0}", "{separation: {calibration_duration: 3.0}}"]
+
+
+@pytest.fixture(scope="module", params=sorted(ESTIMATORS))
+def short_run(request):
+    scenario = LoadScenario("wind_45", overrides=[
+        *SHORT, f"{{separation: {{method: {request.param}}}}}"])
+    return request.param, Simulate(scenario, plots=False)
+
+
+def test_in_loop_equals_offline_replay_bit_for_bit(short_run, tmp_path):
+    method, run = short_run
+    s = run.series
+    assert (s["phase"] == INTERACTION).sum() > 20
+    config = phase_config(run.scenario)
+    offline = replay(s, method, seed=run.scenario.seed, config=config)
+    np.testing.assert_array_equal(offline.phase, s["phase"])
+    np.testing.assert_array_equal(offline.F_inte_hat, s["F_inte_hat"])
+    np.testing.assert_array_equal(offline.F_aero_hat, s["F_aero_hat"])
+    # And from the CSV file: 17 digits hold every double.
+    write_series(tmp_path / "timeseries.csv", s)
+    from_file = replay(read_series(tmp_path / "timeseries.csv"), method,
+                       seed=run.scenario.seed, config=config)
+    np.testing.assert_array_equal(from_file.F_inte_hat, s["F_inte_hat"])
+    # The summary's figure for the in-loop method is the replay's.
+    assert run.summary["methods"][method]["total"] == run.summary["metrics"][
+        "rmse_separated"]["total"]
+
+
+def test_block_state_steps_like_the_pure_function(short_run):
+    """The block's final state equals the replay's: same windows, same fit."""
+    method, run = short_run
+    offline = replay(run.series, method, seed=run.scenario.seed,
+                     config=phase_config(run.scenario))
+    np.testing.assert_array_equal(offline.state.F_prio, run.separator_state.F_prio)
+    np.testing.assert_array_equal(offline.state.F_cali, run.separator_state.F_cali)
+    assert offline.state.phases.calibration_count == run.separator_state.phases.calibration_count
+
+
+def test_separator_step_is_pure():
+    estimator = make_estimator("centred", seed=1)
+    config = PhaseConfig(hover_start=0.0, calibration_samples=30, trigger="scheduled",
+                         scheduled_time=2.0)
+    records, _ = mixture_records(n_prio=40, n_cali=30, n_inte=5)
+    state = initial_separator_state(estimator)
+    for r in records[:-1]:
+        state, _, _ = separator_step(config, estimator, state, r.t, r.wrench, r.rotor_speeds,
+                                     r.q_WB, r.w_B, r.v_B)
+    r = records[-1]
+    a = separator_step(config, estimator, state, r.t, r.wrench, r.rotor_speeds, r.q_WB, r.w_B,
+                       r.v_B)
+    b = separator_step(config, estimator, state, r.t, r.wrench, r.rotor_speeds, r.q_WB, r.w_B,
+                       r.v_B)
+    np.testing.assert_array_equal(a[1], b[1])
+    assert a[0] is not state and state.phases.phase == INTERACTION
