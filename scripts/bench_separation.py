@@ -89,8 +89,11 @@ def bench_block(calls: int) -> dict[str, float]:
     )
     simulator = Simulator(block)
     context = simulator.get_mutable_context()
-    port = block.get_input_port(0).FixValue(context, samples[0])
-    for k in range(1, 501):
+    samples = np.hstack([np.zeros((len(samples), 3)), samples])  # wrench_hat = (0, F)
+    port = block.GetInputPort("wrench_hat").FixValue(context, samples[0])
+    block.GetInputPort("rotor_speeds").FixValue(context, np.full(6, 760.0))
+    block.GetInputPort("plant_state").FixValue(context, np.r_[1.0, np.zeros(12)])
+    for k in range(1, 502):  # the fit runs on the first interaction sample, at 25 s
         port.GetMutableData().set_value(samples[k])
         simulator.AdvanceTo(k * 0.05 - 1e-9)
     assert block.state(context).diagnostics is not None
@@ -101,10 +104,10 @@ def bench_block(calls: int) -> dict[str, float]:
         output.Eval(context)
     output_s = (time.perf_counter() - start) / calls
     start = time.perf_counter()
-    for k in range(501, 701):
+    for k in range(502, 701):
         port.GetMutableData().set_value(samples[k])
         simulator.AdvanceTo(k * 0.05 - 1e-9)
-    update_s = (time.perf_counter() - start) / 200
+    update_s = (time.perf_counter() - start) / 199
     return {"block_output_s": output_s, "block_sample_s": update_s}
 
 

@@ -29,7 +29,10 @@ THESIS_ARROWS = [
     (("hexarotor", "state"), ("observer", "plant_state")),
     (("hexarotor", "rotor_speeds"), ("observer", "rotor_speeds")),
     (("wind", "spatial_force"), ("hexarotor", "external_spatial_force")),
-    (("observer", "force_hat"), ("separator", "F_obse")),
+    (("observer", "wrench_hat"), ("separator", "wrench_hat")),
+    (("hexarotor", "rotor_speeds"), ("separator", "rotor_speeds")),
+    (("hexarotor", "state"), ("separator", "plant_state")),
+    (("interaction_sensor", "interaction_wrench"), ("oracle", "interaction_wrench")),
     (("hexarotor", "contact_results"), ("interaction_sensor", "contact_results")),
     (("hexarotor", "state"), ("interaction_sensor", "plant_state")),
 ]
