@@ -1,4 +1,4 @@
-"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep bench``."""
+"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep compare``, ``hexsep bench``."""
 
 from __future__ import annotations
 
@@ -112,11 +112,56 @@ def _sweep(args) -> int:
     return 1 if bad else 0
 
 
+def _add_compare(sub) -> None:
+    p = sub.add_parser("compare", help="benchmark every separation method over seeds; "
+                       "write REPORT.md, compare.json and figures")
+    p.add_argument("--scenarios", nargs="+", metavar="NAME",
+                   help="scenario names (default: hexsep.compare.DEFAULT_SCENARIOS)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per scenario (default 5)")
+    p.add_argument("--methods", nargs="+", metavar="NAME",
+                   help="separation methods (default: every registered one)")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="local process pool (default) or a Dask cluster")
+    p.add_argument("--scheduler", metavar="HOST:PORT",
+                   help="Dask scheduler address (default: a loopback LocalCluster)")
+    p.add_argument("--out", type=Path, default=Path("results") / "compare",
+                   help="output folder (default results/compare)")
+    p.add_argument("--force", action="store_true", help="rerun runs already done")
+    p.add_argument("--duration", type=float, help="simulated seconds of every run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _compare(args) -> int:
+    from tqdm import tqdm
+
+    from hexsep.compare import DEFAULT_SCENARIOS, describe_case, run_compare
+
+    if args.scheduler and args.executor != "dask":
+        raise ConfigError("--scheduler needs --executor dask")
+    scenarios = args.scenarios or DEFAULT_SCENARIOS
+    with tqdm(unit="run", disable=args.quiet) as bar:
+        def finished(record):
+            bar.write(describe_case(record))
+            bar.update()
+
+        result = run_compare(scenarios, args.out, seeds=args.seeds, methods=args.methods,
+                             jobs=args.jobs, executor=args.executor, scheduler=args.scheduler,
+                             force=args.force, duration=args.duration, on_record=finished)
+    bad = [r for r in result["records"] if r["status"] not in ("done", "skipped")]
+    print(f"wrote {args.out / 'REPORT.md'} and compare.json; {len(result['records']) - len(bad)}"
+          f" of {len(result['records'])} runs finished in {result['wall_time']:.0f} s")
+    if result["not_yet_available"]:
+        print(f"not yet available: {', '.join(result['not_yet_available'])}")
+    return 1 if bad else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hexsep", description=__doc__)
     sub = parser.add_subparsers(dest="command")
     _add_simulate(sub)
     _add_sweep(sub)
+    _add_compare(sub)
     sub.add_parser("bench", help="speed benchmark (scripts/bench.py); hexsep bench --help",
                    add_help=False)
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -130,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return {"simulate": _simulate, "sweep": _sweep}[args.command](args)
+        return {"simulate": _simulate, "sweep": _sweep, "compare": _compare}[args.command](args)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

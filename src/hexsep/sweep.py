@@ -81,18 +81,22 @@ def run_scenario(
     return record
 
 
-def _local_futures(jobs: int, calls: list[tuple]) -> Iterable:
+def _local_futures(jobs: int, calls: list[tuple], function: Callable | None = None) -> Iterable:
     # "spawn": a clean interpreter per worker, nothing inherited from the parent's Drake state.
+    # ``function`` (default run_scenario) is called as function(*args, **kwargs) per call.
+    function = function or run_scenario
     executor = ProcessPoolExecutor(max_workers=jobs,
                                    mp_context=multiprocessing.get_context("spawn"))
     with executor:
-        futures = {executor.submit(run_scenario, *args, **kwargs): args[0]
+        futures = {executor.submit(function, *args, **kwargs): args[0]
                    for args, kwargs in calls}
         for future in as_completed(futures):
             yield futures[future], future
 
 
-def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple]) -> Iterable:
+def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple],
+                  function: Callable | None = None) -> Iterable:
+    function = function or run_scenario
     try:
         from distributed import Client, LocalCluster
         from distributed import as_completed as dask_as_completed
@@ -109,7 +113,7 @@ def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple]) -> Itera
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = {client.submit(run_scenario, *args, pure=False, **kwargs): args[0]
+        futures = {client.submit(function, *args, pure=False, **kwargs): args[0]
                    for args, kwargs in calls}
         for future in dask_as_completed(futures):
             yield futures[future], future

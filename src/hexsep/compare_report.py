@@ -1,0 +1,182 @@
+"""REPORT.md of ``hexsep compare``: the tables and the targets of issue 10, from compare.json.
+
+``WriteCompareReport(out_dir, result)`` writes ``out_dir/REPORT.md`` from the dict that
+:func:`hexsep.compare.run_compare` also writes as compare.json, so the report can be rebuilt
+from that file alone.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hexsep.results import write_text
+
+NEW_METHODS = ("windowed", "wrench6", "online_ica", "nonlinear_ica")
+"""The methods of issue 10 (the thesis's §6.4 recommendations)."""
+
+TIME_TARGET = 15 * 60.0  # [s] 5 seeds over the default set on 2 cores
+
+
+def _ci(entry: dict | None, scale: float = 1.0, digits: int = 3) -> str:
+    if not entry or entry.get("mean") is None:
+        return "n/a"
+    m, lo, hi = (entry[k] * scale for k in ("mean", "low", "high"))
+    if entry.get("n", 0) <= 1 or hi - lo == 0:
+        return f"{m:.{digits}f}"
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def _targets(result: dict) -> list[str]:
+    methods = result["methods"]
+    out = ["## Targets of issue 10", ""]
+    fam = result["families"].get("thesis_wind")
+    new = [m for m in methods if m in NEW_METHODS]
+    ref = "hover_baseline"
+    if fam and ref in methods and new:
+        base = fam["methods"][ref]["separation"]["mean"]
+        lower = [m for m in new if fam["methods"][m]["separation"]["mean"] is not None
+                 and fam["methods"][m]["separation"]["mean"] < base]
+        per_angle = {}
+        for m in new:
+            names = [n for n, e in result["scenarios"].items() if e["family"] == "thesis_wind"]
+            per_angle[m] = sum(
+                1 for n in names
+                if result["scenarios"][n]["methods"][m]["separation"]["mean"] is not None
+                and result["scenarios"][n]["methods"][m]["separation"]["mean"]
+                < result["scenarios"][n]["methods"][ref]["separation"]["mean"])
+        verdict = "**met**" if lower else "**not met**"
+        detail = "; ".join(
+            f"{m} {fam['methods'][m]['separation']['mean']:.3f} N "
+            f"(lower at {per_angle[m]} of {len(fam['scenarios'])} angles)"
+            for m in new if fam["methods"][m]["separation"]["mean"] is not None)
+        out.append(f"- A method of this issue with a lower separation error than "
+                   f"hover_baseline on the thesis-wind scenarios (family mean over seeds): "
+                   f"{verdict}. hover_baseline {base:.3f} N; {detail}.")
+    else:
+        out.append("- Thesis-wind target: not evaluated (no thesis-wind scenario, no "
+                   "hover_baseline or no method of this issue in the run).")
+    eligible = [r["method"] for r in result["ranking"] if r["default_eligible"]]
+    ranked = [r for r in result["ranking"] if r["mean_total"] is not None]
+    best = ranked[0]["method"] if ranked else None
+    if best is None:
+        out.append("- Default method: no method has results on every scenario; not evaluated.")
+    else:
+        if best in eligible:
+            out.append(f"- Default method: the best-ranked method, `{best}`, has a total error "
+                       "at most hover_baseline's in every scenario of the set: eligible.")
+        else:
+            worse = result["ranking"][0]["worse_than_baseline"]
+            out.append(f"- Default method: the best-ranked method, `{best}`, is worse than "
+                       f"hover_baseline in {', '.join(worse) or 'no scenario'}: not eligible. "
+                       f"Eligible methods: {', '.join(eligible) or 'none'}.")
+    missing = result["not_yet_available"]
+    airspeed = [n for n in ("wind_shift", "gust_45", "turbulence_moderate")
+                if n in result["scenarios"]]
+    if missing:
+        out.append(f"- Ranking on the airspeed-wind scenarios: {', '.join(missing)} "
+                   "not yet available (their scenario files do not exist in this tree).")
+    if airspeed:
+        for n in airspeed:
+            e = result["scenarios"][n]["methods"]
+            order = sorted((v["total"]["mean"], m) for m, v in e.items()
+                           if v["total"]["mean"] is not None)
+            out.append(f"- {n}: " + ", ".join(f"{m} {v:.3f} N" for v, m in order))
+    wall = result["wall_time"]
+    load = result.get("load_average")
+    load_text = (f", load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} "
+                 "(1/5/15 min)") if load else ""
+    full = (result["seeds"] == 5 and not result.get("duration") and not result.get("overrides")
+            and set(result["available"]) >= {"no_disturbance", "wind_45", "model_error"})
+    if full:
+        verdict = "**met**" if wall < TIME_TARGET else f"**not met** by {wall - TIME_TARGET:.0f} s"
+        out.append(f"- 5 seeds over the default set in under 15 min on 2 cores: {verdict} "
+                   f"({wall:.0f} s with {result['jobs']} jobs, {result['cpu_count']} "
+                   f"cores{load_text}).")
+    else:
+        out.append(f"- Wall time {wall:.0f} s with {result['jobs']} jobs{load_text} (not the "
+                   "full 5-seed default set, so the 15-minute target is not evaluated).")
+    return out
+
+
+def render(result: dict) -> str:
+    """The report's Markdown text."""
+    methods = result["methods"]
+    lines = [
+        "# Separation benchmark (`hexsep compare`)",
+        "",
+        f"{result['seeds']} seed(s) per scenario (the scenario's own seed + 0 ... "
+        f"{result['seeds'] - 1}), every method replayed offline on each run's log "
+        "(`hexsep.offline.replay`, one sample record at a time as in the loop). Errors are "
+        "state-3 RMSE totals [N] (sqrt of the summed per-axis MSE): *total* F_inte_hat vs "
+        "F_inte; *observer* F_inte_filt vs F_inte (the observer's lag, the same for every "
+        "method); *separation* F_inte_hat vs F_inte_filt. Cells: mean [95 % interval] over "
+        "seeds (Student t; no interval where every seed gives the same number, e.g. without "
+        "wind noise). A family's value at one seed is the mean over its scenarios.",
+        "",
+    ]
+    if result["not_yet_available"]:
+        lines += [f"Not yet available: {', '.join(result['not_yet_available'])} (no scenario "
+                  "file; they join the benchmark when added).", ""]
+    lines += ["## Ranking", "",
+              "Mean over the scenarios of each method's seed-mean total error; *default-"
+              "eligible*: total error at most hover_baseline's in every scenario.", "",
+              "| rank | method | mean total [N] | default-eligible "
+              "| worse than hover_baseline in |",
+              "|---|---|---|---|---|"]
+    for i, r in enumerate(result["ranking"], 1):
+        mean = "n/a" if r["mean_total"] is None else f"{r['mean_total']:.3f}"
+        lines.append(f"| {i} | {r['method']} | {mean} | {'yes' if r['default_eligible'] else 'no'}"
+                     f" | {', '.join(r['worse_than_baseline'])} |")
+    lines += ["", "## By family", ""]
+    for fam, entry in result["families"].items():
+        lines += [f"### {fam} ({', '.join(entry['scenarios'])})", "",
+                  f"Observer error (F_inte_filt vs F_inte): {_ci(entry['observer'])} N.", "",
+                  "| method | total [N] | separation [N] |", "|---|---|---|"]
+        for m in methods:
+            e = entry["methods"][m]
+            lines.append(f"| {m} | {_ci(e['total'])} | {_ci(e['separation'])} |")
+        lines.append("")
+    lines += ["## By scenario: total error [N]", "",
+              "| scenario | raw | observer | " + " | ".join(methods) + " |",
+              "|---|---|---|" + "---|" * len(methods)]
+    for name, e in result["scenarios"].items():
+        cells = [_ci(e["methods"][m]["total"]) for m in methods]
+        lines.append(f"| {name} | {_ci(e['raw'])} | {_ci(e['observer'])} | "
+                     + " | ".join(cells) + " |")
+    lines += ["", "## By scenario: separation error [N]", "",
+              "| scenario | " + " | ".join(methods) + " |", "|---|" + "---|" * len(methods)]
+    for name, e in result["scenarios"].items():
+        lines.append(f"| {name} | " + " | ".join(_ci(e["methods"][m]["separation"])
+                                               for m in methods) + " |")
+    lines += ["", "## Cost per sample", "",
+              "Mean wall time of one `separator_step` (phase logic + the method's update, "
+              "fits included) over each run's samples, then mean [95 % interval] over all "
+              "runs; measured in the workers, so under the machine's load.", "",
+              "| method | cost per sample [us] | max over scenarios [us] | runs with a failure |",
+              "|---|---|---|---|"]
+    for m in methods:
+        costs = [e["methods"][m]["cost_per_sample"] for e in result["scenarios"].values()]
+        means = [c["mean"] for c in costs if c["mean"] is not None]
+        from hexsep.compare import mean_interval
+
+        values = [r["methods"][m]["cost_per_sample"] for r in result["records"]
+                  if r.get("methods", {}).get(m, {}).get("cost_per_sample") is not None]
+        failures = sum(e["methods"][m]["failures"] for e in result["scenarios"].values())
+        lines.append(f"| {m} | {_ci(mean_interval(values), 1e6, 1)} | "
+                     f"{max(means) * 1e6 if means else float('nan'):.1f} | {failures} |")
+    bad = [r for r in result["records"] if r.get("status") not in ("done", "skipped")]
+    if bad:
+        lines += ["", "## Runs that failed", ""]
+        lines += [f"- {r['key']}: {r['status']}: {r.get('error', '')}" for r in bad]
+    lines += ["", *_targets(result), ""]
+    if result.get("figures"):
+        lines += ["## Figures", ""] + [f"![{Path(f).stem}]({f})" for f in result["figures"]]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def WriteCompareReport(out_dir: Path, result: dict) -> Path:
+    """Writes ``out_dir/REPORT.md``; returns its path."""
+    path = Path(out_dir) / "REPORT.md"
+    write_text(path, render(result))
+    return path
