@@ -282,7 +282,8 @@ def run_compare(
     result = {
         "scenarios": scenarios, "available": available, "not_yet_available": missing,
         "seeds": seeds, "methods": methods, "jobs": jobs, "executor": executor,
-        "duration": duration, "overrides": list(overrides), "wall_time": wall, "load_average": _load(),
+        "duration": duration, "overrides": list(overrides), "wall_time": wall,
+        "load_average": _load(),
         "cpu_count": os.cpu_count(), "records": ordered, **aggregates,
         "ranking": ranking(aggregates, methods),
     }
