@@ -3,3 +3,4 @@ description: "modeling error and wind at 90 deg"
 seed: 190
 model_tilt_deg: 47.0
 wind: {enabled: true, angle_deg: 90}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

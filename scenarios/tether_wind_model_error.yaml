@@ -6,3 +6,4 @@ seed: 245
 model_tilt_deg: 47.0
 wind: {enabled: true, angle_deg: 45}
 tether: {enabled: true}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

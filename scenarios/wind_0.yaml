@@ -2,3 +2,4 @@
 description: "wind at 0 deg"
 seed: 0
 wind: {enabled: true, angle_deg: 0}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

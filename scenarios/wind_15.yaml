@@ -2,3 +2,4 @@
 description: "wind at 15 deg"
 seed: 15
 wind: {enabled: true, angle_deg: 15}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

@@ -2,3 +2,4 @@
 description: "wind at 30 deg"
 seed: 30
 wind: {enabled: true, angle_deg: 30}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

@@ -2,3 +2,4 @@
 description: "wind at 45 deg"
 seed: 45
 wind: {enabled: true, angle_deg: 45}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

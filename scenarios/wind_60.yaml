@@ -2,3 +2,4 @@
 description: "wind at 60 deg"
 seed: 60
 wind: {enabled: true, angle_deg: 60}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

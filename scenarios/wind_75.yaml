@@ -2,3 +2,4 @@
 description: "wind at 75 deg"
 seed: 75
 wind: {enabled: true, angle_deg: 75}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

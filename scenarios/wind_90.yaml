@@ -2,3 +2,4 @@
 description: "wind at 90 deg"
 seed: 90
 wind: {enabled: true, angle_deg: 90}
+separation: {method: thesis}  # the thesis-faithful method, explicitly

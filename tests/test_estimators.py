@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from mixtures import T_S, mixture_records, run_records  # noqa: E402 (tests/mixtures.py)
 
 from hexsep.offline import phase_config, replay
 from hexsep.results import read_series, write_series
@@ -24,57 +25,10 @@ from hexsep.separation.stream import (
     ESTIMATORS as STREAM_ESTIMATORS,
 )
 from hexsep.separation.stream import (
-    advance,
-    initial_stream_state,
     make_record,
     pass_through,
 )
 from hexsep.simulate import Simulate
-
-T_S = 0.05
-A_CONTACT = np.array([[0.2, 0.1], [1.0, 0.0], [0.1, 1.0]])  # columns: normal, friction-like
-A_WIND = np.array([0.8, 0.5, 0.05])
-
-
-def sources(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(contact (n, 2), wind (n,)): a square push, a sinus, and a heavy-tailed wind."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(n) * T_S
-    push = 3.0 + np.sign(np.sin(2 * np.pi * 0.2 * t + 0.3))
-    slide = 0.8 * np.sin(2 * np.pi * 0.7 * t)
-    wind = 0.6 * rng.laplace(size=n)
-    return np.column_stack([push, slide]), wind
-
-
-def mixture_records(n_prio=200, n_cali=300, n_inte=300, seed=0):
-    """Records of a known mixture and the true interaction force of each.
-
-    Hover: wind only. Calibration and interaction: contact (two sources through A_CONTACT)
-    plus wind. Torques: the contact's moment about a lever (0, 0.5, 0) m, none from the wind.
-    """
-    n = n_prio + n_cali + n_inte
-    contact, wind = sources(n, seed)
-    contact[:n_prio] = 0.0
-    F_inte = contact @ A_CONTACT.T
-    F = F_inte + np.outer(wind, A_WIND)
-    tau = np.cross(np.array([0.0, 0.5, 0.0]), F_inte)
-    phases = [HOVER] * n_prio + [CALIBRATION] * n_cali + [INTERACTION] * n_inte
-    records = [make_record(k * T_S, phases[k], np.r_[tau[k], F[k]], np.full(6, 760.0),
-                           np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), np.full(6, 50.0))
-               for k in range(n)]
-    return records, F_inte
-
-
-def run_records(method: str, records, seed=0):
-    estimator = make_estimator(method, seed=seed)
-    state = initial_stream_state(estimator)
-    out = []
-    for record in records:
-        state, inte, aero = advance(estimator, state, record)
-        out.append((inte, aero))
-    inte = np.array([o[0] for o in out])
-    aero = np.array([o[1] for o in out])
-    return state, inte, aero
 
 
 def test_registered_methods_include_the_ported_ones():

@@ -61,6 +61,12 @@ def _simulate(args) -> int:
           f"separated: {m['rmse_separated']['total']:.3f} N")
     if s["separation"]["failure"]:
         print(f"separation not applied: {s['separation']['failure']}")
+    if s.get("methods"):
+        print("total RMSE over state-3 of every method, replayed on this run:")
+        for name, errors in s["methods"].items():
+            tail = (f"{errors['total']:.3f} N" if "total" in errors else errors.get("error", ""))
+            mark = " (in the loop)" if name == s["separation"]["method"] else ""
+            print(f"  {name}: {tail}{mark}")
     print(f"real-time factor: {s['real_time_factor']:.2f} "
           f"({s['simulated_time']:.1f} sim s in {s['wall_time']:.1f} wall s)")
     return 0

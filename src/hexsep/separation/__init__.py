@@ -44,6 +44,11 @@ from hexsep.separation.stream import (
     register_estimator,
 )
 from hexsep.separation.thesis import ThesisEstimator, ThesisSeparator
+from hexsep.separation.windowed import WindowedEstimator, WindowedSeparator
+
+from hexsep.separation.wrench6 import Wrench6Estimator  # isort: skip
+from hexsep.separation.nonlinear_ica import NonlinearICAEstimator  # isort: skip
+from hexsep.separation.online_ica import OnlineICAEstimator  # isort: skip
 
 __all__ = [
     "ESTIMATORS",
@@ -55,6 +60,11 @@ __all__ = [
     "StreamState",
     "ThesisEstimator",
     "WindowFitState",
+    "WindowedEstimator",
+    "WindowedSeparator",
+    "Wrench6Estimator",
+    "NonlinearICAEstimator",
+    "OnlineICAEstimator",
     "advance",
     "initial_stream_state",
     "make_estimator",

@@ -69,6 +69,11 @@ class CalibrationFitEstimator(Estimator):
                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(F_inte_hat, F_aero_hat) in B [N] of an interaction sample."""
 
+    def advance_fit(self, fit: Any, record: SampleRecord):
+        """(fit after the sample, F_inte_hat, F_aero_hat): a method whose fit moves with every
+        interaction sample (online ICA) overrides this; by default the fit stays."""
+        return (fit, *self.estimate(fit, record))
+
     def update(self, state: WindowFitState, record: SampleRecord):
         if record.phase == HOVER:
             return (replace(state, prio=_append(state.prio, self.window_sample(record))),
@@ -87,7 +92,10 @@ class CalibrationFitEstimator(Estimator):
                 state = replace(state, failure=f"{type(e).__name__}: {e}", fitted=True)
         if state.fit is None:
             return (state, *pass_through(record))
-        return (state, *self.estimate(state.fit, record))
+        fit, F_inte_hat, F_aero_hat = self.advance_fit(state.fit, record)
+        if fit is not state.fit:
+            state = replace(state, fit=fit)
+        return state, F_inte_hat, F_aero_hat
 
     def describe(self, state: WindowFitState) -> dict:
         fit = state.fit
