@@ -1,0 +1,128 @@
+"""``hexsep compare``: runs over seeds, replays, aggregates; numbers checked from the logs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from hexsep.cli import main
+from hexsep.compare import aggregate, family, mean_interval, ranking, run_compare
+from hexsep.params import ConfigError
+
+SHORT = ("{separation: {calibration_duration: 3.0}}",)
+METHODS = ["thesis", "hover_baseline", "wrench6"]
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare")
+    result = run_compare(["wind_45", "no_disturbance", "gust_45"], out, seeds=2,
+                         methods=METHODS, jobs=2, duration=26.0, overrides=SHORT)
+    return out, result
+
+
+def read_columns(path):
+    """The CSV as {header cell: column}, parsed here with the csv module."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], np.array(rows[1:], dtype=float)
+    return {name: body[:, i] for i, name in enumerate(header)}
+
+
+def total_rmse(estimate, truth, mask):
+    return math.sqrt(sum(float(np.mean((estimate[mask, j] - truth[mask, j]) ** 2))
+                         for j in range(3)))
+
+
+def axes(columns, name):
+    return np.column_stack([columns[f"{name}_{a} [N]"] for a in "xyz"])
+
+
+def test_runs_every_seed_and_reports_the_missing_scenario(compared):
+    out, result = compared
+    assert result["not_yet_available"] == ["gust_45"]
+    assert [(r["name"], r["seed"]) for r in result["records"]] == [
+        ("wind_45", 45), ("wind_45", 46), ("no_disturbance", 0), ("no_disturbance", 1)]
+    assert all(r["status"] == "done" for r in result["records"])
+    report = (out / "REPORT.md").read_text()
+    assert "Not yet available: gust_45" in report
+    assert json.loads((out / "compare.json").read_text())["methods"] == METHODS
+    for figure in result["figures"]:
+        assert (out / figure).stat().st_size > 5000
+
+
+def test_report_numbers_equal_those_recomputed_from_the_logs(compared):
+    out, result = compared
+    for name in ("wind_45", "no_disturbance"):
+        thesis, baseline, observer = [], [], []
+        for i in range(2):
+            c = read_columns(out / "runs" / f"s{i}" / name / "timeseries.csv")
+            phase, t = c["phase [-]"], c["t [s]"]
+            state3 = phase == 2
+            F_obse, F_inte = axes(c, "F_obse"), axes(c, "F_inte")
+            # In the loop the method is the thesis's: its estimate is the logged F_inte_hat.
+            thesis.append(total_rmse(axes(c, "F_inte_hat"), F_inte, state3))
+            # Hover baseline by hand: hover samples from 8 s up to the trigger sample.
+            trigger = int(np.argmax(phase == 1)) - 1
+            hover = (t >= 8.0 - 1e-9) & (np.arange(len(t)) < trigger)
+            baseline.append(total_rmse(F_obse - F_obse[hover].mean(axis=0), F_inte, state3))
+            observer.append(total_rmse(axes(c, "F_inte_filt"), F_inte, state3))
+        entry = result["scenarios"][name]
+        for method, values in (("thesis", thesis), ("hover_baseline", baseline)):
+            got = entry["methods"][method]["total"]
+            assert got["mean"] == pytest.approx(np.mean(values), rel=1e-12)
+            half = 12.706204736 * np.std(values, ddof=1) / math.sqrt(2)  # t(0.975, 1)
+            assert got["high"] - got["mean"] == pytest.approx(half, rel=1e-6, abs=1e-12)
+        assert entry["observer"]["mean"] == pytest.approx(np.mean(observer), rel=1e-12)
+        report = (out / "REPORT.md").read_text()
+        assert f"{np.mean(baseline):.3f}" in report
+
+
+def test_a_second_compare_reuses_the_runs(compared):
+    out, first = compared
+    again = run_compare(["wind_45", "no_disturbance"], out, seeds=2, methods=METHODS,
+                        duration=26.0, overrides=SHORT, figures=False)
+    assert {r["status"] for r in again["records"]} == {"skipped"}
+    for name in ("wind_45", "no_disturbance"):
+        assert (again["scenarios"][name]["methods"]["wrench6"]["total"]
+                == first["scenarios"][name]["methods"]["wrench6"]["total"])
+
+
+def test_mean_interval_and_families_by_hand():
+    got = mean_interval([1.0, 2.0, 3.0])
+    assert got["mean"] == 2.0 and got["high"] - 2.0 == pytest.approx(4.302652730 / math.sqrt(3))
+    assert mean_interval([5.0]) == {"mean": 5.0, "low": 5.0, "high": 5.0, "n": 1}
+    assert [family(n) for n in ("wind_0", "wind_90", "model_error_wind_90", "tether_x",
+                                "no_disturbance", "gust_45")] == [
+        "thesis_wind", "thesis_wind", "model_error", "tether", "no_disturbance", "gust_45"]
+
+
+def test_ranking_and_default_eligibility_by_hand():
+    def rec(name, i, a, b):
+        return {"name": name, "seed_index": i, "seed": i, "status": "done", "raw": 1.0,
+                "observer": 0.1, "methods": {"a": {"total": a, "separation": a},
+                                             "hover_baseline": {"total": b, "separation": b}}}
+
+    records = [rec("wind_0", 0, 0.2, 0.3), rec("wind_0", 1, 0.2, 0.3),
+               rec("no_disturbance", 0, 0.45, 0.4), rec("no_disturbance", 1, 0.45, 0.4)]
+    agg = aggregate(records, ["a", "hover_baseline"])
+    ranked = ranking(agg, ["a", "hover_baseline"])
+    assert [r["method"] for r in ranked] == ["a", "hover_baseline"]  # 0.325 < 0.35
+    assert ranked[0]["mean_total"] == pytest.approx(0.325)
+    assert ranked[0]["worse_than_baseline"] == ["no_disturbance"]
+    assert not ranked[0]["default_eligible"] and ranked[1]["default_eligible"]
+
+
+def test_bad_input_is_refused_before_running(tmp_path):
+    with pytest.raises(ConfigError, match="unknown scenario"):
+        run_compare(["nope"], tmp_path)
+    with pytest.raises(ConfigError, match="unknown method"):
+        run_compare(["wind_45"], tmp_path, methods=["magic"])
+    with pytest.raises(ConfigError, match="seeds must be"):
+        run_compare(["wind_45"], tmp_path, seeds=0)
+    assert main(["compare", "--scenarios", "nope", "--out", str(tmp_path)]) == 2
+    assert not any(tmp_path.iterdir())
