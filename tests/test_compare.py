@@ -126,3 +126,18 @@ def test_bad_input_is_refused_before_running(tmp_path):
         run_compare(["wind_45"], tmp_path, seeds=0)
     assert main(["compare", "--scenarios", "nope", "--out", str(tmp_path)]) == 2
     assert not any(tmp_path.iterdir())
+
+
+def test_dask_executor_gives_the_local_numbers(compared, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _, local = compared
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address.removeprefix("tcp://")
+        result = run_compare(["wind_45"], tmp_path, seeds=1, methods=METHODS,
+                             executor="dask", scheduler=address, duration=26.0,
+                             overrides=SHORT, figures=False)
+    assert result["records"][0]["status"] == "done"
+    for m in METHODS:
+        assert (result["records"][0]["methods"][m]["total"]
+                == local["records"][0]["methods"][m]["total"])
