@@ -106,6 +106,14 @@ def _compare_methods(scenario: Scenario, series: dict) -> dict:
                            config=phase_config(scenario))
 
 
+def _other_fit(separator_state) -> dict | None:
+    """The fit of a method whose fit is not a 3-D ICA (wrench6, online_ica, ...), as a dict."""
+    fit = getattr(separator_state.stream.method, "fit", None)
+    if fit is None or separator_state.diagnostics is not None or not hasattr(fit, "to_dict"):
+        return None
+    return fit.to_dict()
+
+
 def summarize(
     scenario: Scenario, series: dict, *, separator_state, wall_time: float, simulated: float,
     diverged: SimulationDiverged | None,
@@ -143,6 +151,7 @@ def summarize(
             "samples_prio": len(separator_state.F_prio),
             "samples_cali": len(separator_state.F_cali),
             "diagnostics": None if diagnostics is None else diagnostics.to_dict(),
+            "fit": _other_fit(separator_state),
         },
     }
 
