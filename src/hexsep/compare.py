@@ -47,6 +47,9 @@ REFERENCE = "hover_baseline"
 THESIS = "thesis"
 CHECK_COLUMN = "F_inte_filt_x [N]"  # a log without it predates the oracle: rerun the run
 TIMESERIES_RUN = "wind_45"  # the run whose time series the figure shows (seed index 0)
+EQUAL_TOLERANCE = 1e-9
+"""[N] Errors closer than this are equal: wrench6 with no "other" IC is hover_baseline
+computed another way, and their RMSE differ by rounding (~1e-16 N)."""
 
 
 def family(name: str) -> str:
@@ -195,7 +198,8 @@ def aggregate(records: list[dict], methods: list[str]) -> dict:
 def ranking(aggregates: dict, methods: list[str]) -> list[dict]:
     """Methods by the mean over scenarios of their seed-mean total error, best first.
 
-    ``default_eligible``: total error at most hover_baseline's in every scenario.
+    ``default_eligible``: total error at most hover_baseline's (+ EQUAL_TOLERANCE) in every
+    scenario.
     """
     scenarios = aggregates["scenarios"]
     rows = []
@@ -207,7 +211,8 @@ def ranking(aggregates: dict, methods: list[str]) -> list[dict]:
             continue
         worse = [n for n, e in scenarios.items()
                  if REFERENCE in e["methods"]
-                 and e["methods"][m]["total"]["mean"] > e["methods"][REFERENCE]["total"]["mean"]]
+                 and e["methods"][m]["total"]["mean"]
+                 > e["methods"][REFERENCE]["total"]["mean"] + EQUAL_TOLERANCE]
         rows.append({"method": m, "mean_total": float(np.mean(totals)),
                      "default_eligible": not worse and REFERENCE in methods,
                      "worse_than_baseline": worse})
@@ -288,6 +293,24 @@ def run_compare(
         "ranking": ranking(aggregates, methods),
     }
     out_dir.mkdir(parents=True, exist_ok=True)
+    if figures:
+        from hexsep.compare_figures import WriteFigures
+
+        result["figures"] = WriteFigures(out_dir, result)
+    write_text(out_dir / "compare.json", json.dumps(_jsonable(result), indent=1) + "\n")
+    from hexsep.compare_report import WriteCompareReport
+
+    WriteCompareReport(out_dir, result)
+    return result
+
+
+def rebuild_report(out_dir: str | Path, *, figures: bool = True) -> dict:
+    """Recomputes the aggregates, ranking, figures and REPORT.md from ``out_dir/compare.json``
+    (its records) and the run folders, without running anything; returns the new content."""
+    out_dir = Path(out_dir)
+    result = json.loads((out_dir / "compare.json").read_text())
+    aggregates = aggregate(result["records"], result["methods"])
+    result.update(aggregates, ranking=ranking(aggregates, result["methods"]))
     if figures:
         from hexsep.compare_figures import WriteFigures
 

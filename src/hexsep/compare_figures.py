@@ -44,7 +44,7 @@ def plot_family_errors(result: dict, path: Path) -> Path | None:
         observer = entry["observer"]["mean"]
         if observer is not None:
             ax.axhline(observer, color="k", ls="--", lw=0.8, label="observer (F_inte_filt)")
-        ax.set_xticks(np.arange(len(methods)), methods)
+        ax.set_xticks(np.arange(len(methods)), methods, rotation=15, fontsize=8)
         ax.set_ylabel("RMSE [N]")
         ax.set_title(f"{fam} ({', '.join(entry['scenarios'])})", fontsize=8)
         heights = [e[k]["mean"] for e in entries for k in ("total", "separation")]
@@ -57,7 +57,8 @@ def plot_family_errors(result: dict, path: Path) -> Path | None:
 
 def plot_best_vs_thesis(run_dir: Path, best: str, path: Path, *, methods_shown=None
                         ) -> Path | None:
-    """F_inte, F_inte_filt and the estimates of ``best`` and ``thesis`` over state-3."""
+    """F_inte, F_inte_filt and the estimates of ``best``, ``thesis`` (and ``methods_shown``)
+    over state-3, x and y axes of B."""
     from hexsep.offline import phase_config, replay
     from hexsep.results import read_series
     from hexsep.scenario import LoadScenario
@@ -84,7 +85,9 @@ def plot_best_vs_thesis(run_dir: Path, best: str, path: Path, *, methods_shown=N
         ax.set_ylabel(f"F_{'xyz'[i]} in B [N]")
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(f"{scenario.name} (seed {scenario.seed}): best method {best} vs thesis")
+    others = ", ".join(m for m in shown if m not in (best, "thesis"))
+    fig.suptitle(f"{scenario.name} (seed {scenario.seed}): best-ranked {best} vs thesis"
+                 + (f" (and {others}, the best of issue 10's methods)" if others else ""))
     return save_figure(fig, path)
 
 
@@ -98,6 +101,11 @@ def WriteFigures(out_dir: Path, result: dict) -> list[str]:
     run = TIMESERIES_RUN if TIMESERIES_RUN in result["available"] else (
         result["available"][0] if result["available"] else None)
     if ranked and run is not None:
+        from hexsep.compare_report import NEW_METHODS
+
+        new = [m for m in ranked if m in NEW_METHODS][:1]
+        shown = list(dict.fromkeys(["thesis", ranked[0], *new]))
         written.append(plot_best_vs_thesis(out_dir / "runs" / "s0" / run, ranked[0],
-                                           out_dir / "figures" / f"timeseries_{run}.png"))
+                                           out_dir / "figures" / f"timeseries_{run}.png",
+                                           methods_shown=shown))
     return [str(p.relative_to(out_dir)) for p in written if p is not None]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hexsep.compare import EQUAL_TOLERANCE
 from hexsep.results import write_text
 
 NEW_METHODS = ("windowed", "wrench6", "online_ica", "nonlinear_ica")
@@ -36,22 +37,29 @@ def _targets(result: dict) -> list[str]:
         base = fam["methods"][ref]["separation"]["mean"]
         lower = [m for m in new if fam["methods"][m]["separation"]["mean"] is not None
                  and fam["methods"][m]["separation"]["mean"] < base]
+        names = [n for n, e in result["scenarios"].items() if e["family"] == "thesis_wind"]
         per_angle = {}
         for m in new:
-            names = [n for n, e in result["scenarios"].items() if e["family"] == "thesis_wind"]
-            per_angle[m] = sum(
-                1 for n in names
-                if result["scenarios"][n]["methods"][m]["separation"]["mean"] is not None
-                and result["scenarios"][n]["methods"][m]["separation"]["mean"]
-                < result["scenarios"][n]["methods"][ref]["separation"]["mean"])
+            diffs = [result["scenarios"][n]["methods"][m]["separation"]["mean"]
+                     - result["scenarios"][n]["methods"][ref]["separation"]["mean"]
+                     for n in names
+                     if result["scenarios"][n]["methods"][m]["separation"]["mean"] is not None]
+            per_angle[m] = (sum(d < -EQUAL_TOLERANCE for d in diffs),
+                            sum(abs(d) <= EQUAL_TOLERANCE for d in diffs),
+                            sum(d > EQUAL_TOLERANCE for d in diffs))
         verdict = "**met**" if lower else "**not met**"
         detail = "; ".join(
-            f"{m} {fam['methods'][m]['separation']['mean']:.3f} N "
-            f"(lower at {per_angle[m]} of {len(fam['scenarios'])} angles)"
+            f"{m} {fam['methods'][m]['separation']['mean']:.3f} N (lower / equal within "
+            f"{EQUAL_TOLERANCE:g} N / higher at {'/'.join(map(str, per_angle[m]))} of "
+            f"{len(names)} angles)"
             for m in new if fam["methods"][m]["separation"]["mean"] is not None)
+        totals = "; ".join(f"{m} {fam['methods'][m]['total']['mean']:.3f} N" for m in new
+                           if fam["methods"][m]["total"]["mean"] is not None)
         out.append(f"- A method of this issue with a lower separation error than "
                    f"hover_baseline on the thesis-wind scenarios (family mean over seeds): "
-                   f"{verdict}. hover_baseline {base:.3f} N; {detail}.")
+                   f"{verdict}. hover_baseline {base:.3f} N; {detail}. Total errors on the "
+                   f"family: hover_baseline {fam['methods'][ref]['total']['mean']:.3f} N; "
+                   f"{totals}.")
     else:
         out.append("- Thesis-wind target: not evaluated (no thesis-wind scenario, no "
                    "hover_baseline or no method of this issue in the run).")
@@ -87,6 +95,12 @@ def _targets(result: dict) -> list[str]:
                  "(1/5/15 min)") if load else ""
     full = (result["seeds"] == 5 and not result.get("duration") and not result.get("overrides")
             and set(result["available"]) >= {"no_disturbance", "wind_45", "model_error"})
+    runs = [r.get("wall_time", 0.0) for r in result["records"] if r.get("status") == "done"]
+    if runs:
+        replay = sum(r.get("replay_time", 0.0) for r in result["records"])
+        load_text += (f"; the {len(runs)} runs took {min(runs):.0f} to {max(runs):.0f} s each "
+                      f"(mean {sum(runs) / len(runs):.0f} s) in the workers, the replays of "
+                      f"every method {replay:.0f} s in all")
     if full:
         verdict = "**met**" if wall < TIME_TARGET else f"**not met** by {wall - TIME_TARGET:.0f} s"
         out.append(f"- 5 seeds over the default set in under 15 min on 2 cores: {verdict} "
@@ -119,7 +133,8 @@ def render(result: dict) -> str:
                   "file; they join the benchmark when added).", ""]
     lines += ["## Ranking", "",
               "Mean over the scenarios of each method's seed-mean total error; *default-"
-              "eligible*: total error at most hover_baseline's in every scenario.", "",
+              "eligible*: total error at most hover_baseline's in every scenario (equal within "
+              f"{EQUAL_TOLERANCE:g} N counts as equal).", "",
               "| rank | method | mean total [N] | default-eligible "
               "| worse than hover_baseline in |",
               "|---|---|---|---|---|"]
