@@ -19,7 +19,7 @@ seed: {seed}
 duration: 16.0
 trajectory: {{takeoff_duration: 3.0, hover_duration: 4.0, approach_duration: 2.0,
               sinus1_duration: 3.0, sinus2_duration: 4.0, square_duration: 0.0}}
-separation: {{calibration_duration: 3.0}}
+separation: {{calibration_duration: 3.0, method: thesis}}
 {extra}
 """
 
