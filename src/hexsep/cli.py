@@ -59,6 +59,10 @@ def _simulate(args) -> int:
     m = s["metrics"]
     print(f"RMSE over state-3, raw observer: {m['rmse_raw']['total']:.3f} N, "
           f"separated: {m['rmse_separated']['total']:.3f} N")
+    if "rmse_observer" in m:
+        print(f"observer's lag alone (F_inte_filt vs F_inte): "
+              f"{m['rmse_observer']['total']:.3f} N; separation's own error (F_inte_hat vs "
+              f"F_inte_filt): {m['rmse_separation']['total']:.3f} N")
     if s["separation"]["failure"]:
         print(f"separation not applied: {s['separation']['failure']}")
     if s.get("methods"):
