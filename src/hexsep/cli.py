@@ -1,5 +1,5 @@
-"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep bench``, ``hexsep separate``,
-``hexsep to-bag``."""
+"""Command line: ``hexsep simulate``, ``hexsep sweep``, ``hexsep compare``, ``hexsep bench``,
+``hexsep separate``, ``hexsep to-bag``."""
 
 from __future__ import annotations
 
@@ -70,6 +70,10 @@ def _simulate(args) -> int:
     m = s["metrics"]
     print(f"RMSE over state-3, raw observer: {m['rmse_raw']['total']:.3f} N, "
           f"separated: {m['rmse_separated']['total']:.3f} N")
+    if "rmse_observer" in m:
+        print(f"observer's lag alone (F_inte_filt vs F_inte): "
+              f"{m['rmse_observer']['total']:.3f} N; separation's own error (F_inte_hat vs "
+              f"F_inte_filt): {m['rmse_separation']['total']:.3f} N")
     fc = s.get("force_control")
     if fc and fc["samples"]:
         print(f"push on the wall, feedback {fc['feedback']}: error RMS "
@@ -77,6 +81,12 @@ def _simulate(args) -> int:
               f"contact losses {fc['contact_losses']}")
     if s["separation"]["failure"]:
         print(f"separation not applied: {s['separation']['failure']}")
+    if s.get("methods"):
+        print("total RMSE over state-3 of every method, replayed on this run:")
+        for name, errors in s["methods"].items():
+            tail = (f"{errors['total']:.3f} N" if "total" in errors else errors.get("error", ""))
+            mark = " (in the loop)" if name == s["separation"]["method"] else ""
+            print(f"  {name}: {tail}{mark}")
     print(f"real-time factor: {s['real_time_factor']:.2f} "
           f"({s['simulated_time']:.1f} sim s in {s['wall_time']:.1f} wall s)")
     return 0
@@ -211,6 +221,48 @@ def _to_bag(args) -> int:
         raise ConfigError(f"bag {args.bag} exists already; choose a new path")
     print(f"wrote {write_run_bag(read_series(csv), args.bag)}")
     return 0
+def _add_compare(sub) -> None:
+    p = sub.add_parser("compare", help="benchmark every separation method over seeds; "
+                       "write REPORT.md, compare.json and figures")
+    p.add_argument("--scenarios", nargs="+", metavar="NAME",
+                   help="scenario names (default: hexsep.compare.DEFAULT_SCENARIOS)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per scenario (default 5)")
+    p.add_argument("--methods", nargs="+", metavar="NAME",
+                   help="separation methods (default: every registered one)")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="local process pool (default) or a Dask cluster")
+    p.add_argument("--scheduler", metavar="HOST:PORT",
+                   help="Dask scheduler address (default: a loopback LocalCluster)")
+    p.add_argument("--out", type=Path, default=Path("results") / "compare",
+                   help="output folder (default results/compare)")
+    p.add_argument("--force", action="store_true", help="rerun runs already done")
+    p.add_argument("--duration", type=float, help="simulated seconds of every run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _compare(args) -> int:
+    from tqdm import tqdm
+
+    from hexsep.compare import DEFAULT_SCENARIOS, describe_case, run_compare
+
+    if args.scheduler and args.executor != "dask":
+        raise ConfigError("--scheduler needs --executor dask")
+    scenarios = args.scenarios or DEFAULT_SCENARIOS
+    with tqdm(unit="run", disable=args.quiet) as bar:
+        def finished(record):
+            bar.write(describe_case(record))
+            bar.update()
+
+        result = run_compare(scenarios, args.out, seeds=args.seeds, methods=args.methods,
+                             jobs=args.jobs, executor=args.executor, scheduler=args.scheduler,
+                             force=args.force, duration=args.duration, on_record=finished)
+    bad = [r for r in result["records"] if r["status"] not in ("done", "skipped")]
+    print(f"wrote {args.out / 'REPORT.md'} and compare.json; {len(result['records']) - len(bad)}"
+          f" of {len(result['records'])} runs finished in {result['wall_time']:.0f} s")
+    if result["not_yet_available"]:
+        print(f"not yet available: {', '.join(result['not_yet_available'])}")
+    return 1 if bad else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -220,6 +272,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_sweep(sub)
     _add_separate(sub)
     _add_to_bag(sub)
+    _add_compare(sub)
     sub.add_parser("bench", help="speed benchmark (scripts/bench.py); hexsep bench --help",
                    add_help=False)
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -233,8 +286,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return {"simulate": _simulate, "sweep": _sweep, "separate": _separate,
-                "to-bag": _to_bag}[args.command](args)
+        return {"simulate": _simulate, "sweep": _sweep, "compare": _compare,
+                "separate": _separate, "to-bag": _to_bag}[args.command](args)
     except ConfigError as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2

@@ -17,12 +17,12 @@ from hexsep.kinematics import (
     tilt_angle,
 )
 from hexsep.metrics import force_control_metrics, separation_metrics
-from hexsep.offline import BASELINE, compare_methods
+from hexsep.offline import compare_methods, phase_config
 from hexsep.params import ConfigError
 from hexsep.results import write_series, write_summary, write_text
 from hexsep.scenario import Scenario, ScenarioHash
-from hexsep.separation import SEPARATION_METHODS
-from hexsep.systems.separator import calibration_samples
+from hexsep.separation import ESTIMATORS
+from hexsep.separation.stream import body_velocities
 from hexsep.systems.trajectory import PHASE_NAMES, phase_start_times
 
 MAX_DISTANCE = 100.0  # [m] from the origin before a run counts as diverged
@@ -79,6 +79,8 @@ def collect_series(loop: ClosedLoop, context) -> dict:
     t = logs["state"].sample_times()[:n].copy()
     x = data["state"]
     R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
+    # Row by row with the separator block's own function, so the log equals its inputs.
+    velocities = np.array([body_velocities(row) for row in x]).reshape(n, 2, 3)
     return {
         "t": t,
         "phase": data["phase"][:, 0].copy(),
@@ -103,6 +105,12 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "push_hat": data["force_loop"][:, 3].copy(),
         "push_offset": data["p_WD_offset"][:, 1].copy(),
         "contact_lost": data["force_loop"][:, 0].copy(),
+        "q_WB": x[:, 0:4].copy(),
+        "w_B": velocities[:, 0],
+        "v_B": velocities[:, 1],
+        "F_inte_filt": data["F_inte_filt"].copy(),
+        "F_dist_filt": data["F_dist_filt"].copy(),
+        **({"rotor_power": data["rotor_power"].copy()} if "rotor_power" in data else {}),
     }
 
 
@@ -111,12 +119,17 @@ def _first_time(series: dict, phase: int) -> float | None:
     return float(series["t"][hits[0]]) if len(hits) else None
 
 
-def _compare_methods(scenario: Scenario, series: dict, starts) -> dict:
-    sp = scenario.separation
-    return compare_methods(
-        series, [*sorted(SEPARATION_METHODS), BASELINE], seed=scenario.seed,
-        hover_start=float(starts[1]),
-        calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period))
+def _compare_methods(scenario: Scenario, series: dict) -> dict:
+    return compare_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
+                           config=phase_config(scenario))
+
+
+def _other_fit(separator_state) -> dict | None:
+    """The fit of a method whose fit is not a 3-D ICA (wrench6, online_ica, ...), as a dict."""
+    fit = getattr(separator_state.stream.method, "fit", None)
+    if fit is None or separator_state.diagnostics is not None or not hasattr(fit, "to_dict"):
+        return None
+    return fit.to_dict()
 
 
 def summarize(
@@ -149,16 +162,17 @@ def summarize(
         "force_control": {"feedback": scenario.force_control.feedback,
                           "feedforward": scenario.controller.feedforward,
                           **force_control_metrics(series)},
-        # Every method is refitted on its own: a failed in-loop fit costs only the methods
-        # that fail the same way (each then holds its error), not hover_baseline.
-        "methods": _compare_methods(scenario, series, starts),
+        "methods": _compare_methods(scenario, series) if interaction.any() else {},
         "separation": {
             "method": scenario.separation.method,
-            "fitted": diagnostics is not None,
+            "fitted": separator_state.fitted,
             "failure": separator_state.failure,
+            "bad_samples": separator_state.stream.bad_samples,
+            "events": list(separator_state.stream.events),
             "samples_prio": len(separator_state.F_prio),
             "samples_cali": len(separator_state.F_cali),
             "diagnostics": None if diagnostics is None else diagnostics.to_dict(),
+            "fit": _other_fit(separator_state),
         },
     }
 

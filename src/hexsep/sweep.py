@@ -178,13 +178,15 @@ def _add_key(run_dir: Path, key: str) -> None:
     write_summary(path, summary)
 
 
-def _local_futures(jobs: int, calls: list[tuple]) -> Iterable:
+def _local_futures(jobs: int, calls: list[tuple], function: Callable | None = None) -> Iterable:
     # "spawn": a clean interpreter per worker, nothing inherited from the parent's Drake state.
+    # ``function`` (default run_scenario) is called as function(*args, **kwargs) per call.
+    function = function or run_scenario
     executor = ProcessPoolExecutor(max_workers=jobs,
                                    mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        futures = {executor.submit(run_scenario, *args, **kwargs): args[0]
+        futures = {executor.submit(function, *args, **kwargs): args[0]
                    for args, kwargs in calls}
         for future in as_completed(futures):
             yield futures[future], future
@@ -204,7 +206,9 @@ def _stop_workers(executor: ProcessPoolExecutor) -> None:
         process.join(timeout=5)
 
 
-def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple]) -> Iterable:
+def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple],
+                  function: Callable | None = None) -> Iterable:
+    function = function or run_scenario
     try:
         from distributed import Client, LocalCluster
         from distributed import as_completed as dask_as_completed
@@ -221,7 +225,7 @@ def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple]) -> Itera
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = {client.submit(run_scenario, *args, pure=False, **kwargs): args[0]
+        futures = {client.submit(function, *args, pure=False, **kwargs): args[0]
                    for args, kwargs in calls}
         for future in dask_as_completed(futures):
             yield futures[future], future
