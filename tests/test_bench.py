@@ -108,7 +108,7 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
         assert blocks[block]["callbacks"]["_update"]["calls"] == steps
     assert blocks["wind"]["callbacks"]["_draw"]["calls"] == round(
         bench.QUICK_DURATION / scenario.wind.noise_period)
-    assert blocks["separator"]["callbacks"]["_sample"]["calls"] == round(
+    assert blocks["separator"]["callbacks"]["_update"]["calls"] == round(
         bench.QUICK_DURATION / scenario.separation.sample_period)
     assert figures["fit"]["samples_prio"] == 200 and figures["fit"]["samples_cali"] == 300
     assert figures["fit"]["min_ms"] <= figures["fit"]["median_ms"]
