@@ -19,9 +19,30 @@ METHODS = ["thesis", "hover_baseline", "wrench6"]
 
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory):
+    """wind_45 and no_disturbance over 2 seeds; gust_45 listed but absent from the scenario folder.
+
+    The scenario folder is a copy of the two (HEXSEP_SCENARIOS, inherited by the workers), so
+    gust_45 stands for an airspeed scenario of the set that does not exist yet.
+    """
+    import os
+    import shutil
+
+    from hexsep.scenario import scenario_dir
+
+    folder = tmp_path_factory.mktemp("scenarios")
+    for name in ("wind_45", "no_disturbance"):
+        shutil.copy(scenario_dir() / f"{name}.yaml", folder)
     out = tmp_path_factory.mktemp("compare")
-    result = run_compare(["wind_45", "no_disturbance", "gust_45"], out, seeds=2,
-                         methods=METHODS, jobs=2, duration=26.0, overrides=SHORT)
+    before = os.environ.get("HEXSEP_SCENARIOS")
+    os.environ["HEXSEP_SCENARIOS"] = str(folder)
+    try:
+        result = run_compare(["wind_45", "no_disturbance", "gust_45"], out, seeds=2,
+                             methods=METHODS, jobs=2, duration=26.0, overrides=SHORT)
+    finally:
+        if before is None:
+            del os.environ["HEXSEP_SCENARIOS"]
+        else:
+            os.environ["HEXSEP_SCENARIOS"] = before
     return out, result
 
 

@@ -268,8 +268,14 @@ def test_separate_a_bag_layout_end_to_end(tmp_path):
                         sample_period=0.05, max_gap=0.5)
     np.testing.assert_allclose(back.series["F_obse"],
                                result.replays["hover_baseline"].F_inte_hat, atol=1e-12)
-    for record in result.summary["methods"].values():
-        assert record["error"] is None and record["rmse"]["samples"] == p["samples_interaction"]
+    methods = result.summary["methods"]
+    for name in ("thesis", "centred", "hover_baseline", "windowed"):  # need the force only
+        assert methods[name]["error"] is None
+        assert methods[name]["rmse"]["samples"] == p["samples_interaction"]
+    # A method this log cannot serve (nonlinear_ica's 9 features on three synthetic tones)
+    # is reported with its reason, and does not stop the others.
+    for record in methods.values():
+        assert (record["error"] is None) != (record["rmse"] is None)
 
 
 # --- bad input: one line, exit code 2, nothing in --out -----------------------------------

@@ -70,7 +70,7 @@ def one_error_line(capsys) -> str:
     ("{wind: {enabled: 1}}", ["wind.enabled", "true or false", "got 1"]),
     ("{seed: 1.5}", ["seed", "an integer", "1.5"]),
     ("", ["empty"]),
-    ("{wind: {speed: 3}}", ["unknown key 'wind.speed'", "angle_deg"]),
+    ("{wind: {sped: 3}}", ["unknown key 'wind.sped'", "angle_deg"]),
     # NaN or inf in any float field
     ("{trajectory: {hover_height: .nan}}", ["trajectory.hover_height", "finite", "nan"]),
     ("{plant: {penetration_allowance: .inf}}", ["plant.penetration_allowance", "inf"]),
@@ -373,16 +373,13 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
 
 # A failed in-loop fit ------------------------------------------------------------------------
 def test_a_failed_in_loop_fit_keeps_the_methods_that_do_not_need_it():
-    from hexsep.separation import (
-        SEPARATION_METHODS,
-        SeparationError,
-        ThesisSeparator,
-        register_method,
-    )
+    from hexsep.separation import ESTIMATORS, SeparationError
+    from hexsep.separation.stream import register_estimator
+    from hexsep.separation.thesis import ThesisEstimator
 
-    @register_method("test-always-fails")
-    class AlwaysFails(ThesisSeparator):
-        def fit(self, F_prio, F_cali):
+    @register_estimator("test-always-fails")
+    class AlwaysFails(ThesisEstimator):
+        def fit(self, prio, cali):
             raise SeparationError("this method never fits")
 
     try:
@@ -391,12 +388,12 @@ def test_a_failed_in_loop_fit_keeps_the_methods_that_do_not_need_it():
             "{trajectory: {takeoff_duration: 3.0, hover_duration: 4.0, approach_duration: 2.0,"
             " sinus1_duration: 3.0, sinus2_duration: 4.0, square_duration: 0.0}}"]), plots=False)
     finally:
-        SEPARATION_METHODS.pop("test-always-fails", None)
+        ESTIMATORS.pop("test-always-fails", None)
     summary, s = run.summary, run.series
     assert not summary["separation"]["fitted"]
     assert "this method never fits" in summary["separation"]["failure"]
     methods = summary["methods"]
-    assert "this method never fits" in methods["test-always-fails"]["error"]
+    assert "this method never fits" in methods["test-always-fails"]["failure"]
     assert "total" in methods["thesis"] and "total" in methods["centred"]
     # hover_baseline by hand: F_obse minus the hover mean, against the truth, over state-3.
     interaction = s["phase"] == 2

@@ -101,12 +101,12 @@ def test_failed_fit_keeps_passing_through():
 
 def test_a_too_short_window_is_reported_at_the_block_s_own_sample_period():
     # 20 ms samples, hover from 0 s, calibration scheduled at 0.2 s: 10 hover samples, fewer
-    # than the 20 the fit needs; the message gives the durations at 20 ms, not at 50 ms.
+    # than the 20 the fit needs; the message counts samples and assumes no 50 ms period.
     block = _block(sample_period=0.02, scheduled_time=0.2, calibration_duration=0.6)
     context = _drive(block, _mixture, 1.0)
     failure = block.state(context).failure
     assert "F_prio is too short: 10 samples" in failure
-    assert "at T_s = 20 ms: 0.2 s and 0.6 s" in failure and "50 ms" not in failure
+    assert "at least 20 needed" in failure and "50 ms" not in failure
 
 
 def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):

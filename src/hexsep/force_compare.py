@@ -113,7 +113,7 @@ def run_force_comparison(
     ``duration`` [s] shortens every run (tests).
     """
     from hexsep.scenario import LoadScenario, ScenarioNames
-    from hexsep.separation import SEPARATION_METHODS
+    from hexsep.separation import ESTIMATORS
     from hexsep.sweep import _dask_futures, _local_futures
 
     known = set(ScenarioNames())
@@ -127,11 +127,11 @@ def run_force_comparison(
         raise ConfigError("no scenarios to compare")
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ConfigError(f"seeds must be an integer >= 1, got {seeds!r}")
-    methods = list(methods) if methods else sorted(SEPARATION_METHODS)
-    bad = [m for m in methods if m not in SEPARATION_METHODS]
+    methods = list(methods) if methods else sorted(ESTIMATORS)
+    bad = [m for m in methods if m not in ESTIMATORS]
     if bad:
         raise ConfigError(f"unknown separation method(s) {bad}; known: "
-                          f"{', '.join(sorted(SEPARATION_METHODS))}")
+                          f"{', '.join(sorted(ESTIMATORS))}")
     out_dir = Path(out_dir)
     all_calls, all_where = [], []
     for name in present:

@@ -109,7 +109,7 @@ class BagWriter:
         t = self.store.types
         layout = t["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
         message = t["std_msgs/msg/Float64MultiArray"](
-            layout=layout, data=np.asarray(values, dtype=np.float64))
+            layout=layout, data=np.ascontiguousarray(values, dtype=np.float64))
         self.write(topic, stamp, message)
 
     def pose(self, topic: str, stamp: int, position, quaternion_wxyz, *,

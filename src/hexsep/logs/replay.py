@@ -1,21 +1,24 @@
 """Replays separation methods on a log's series: the one place a log meets the methods.
 
-Today this calls :mod:`hexsep.offline` (each method fitted once on the hover and calibration
-windows, then applied to the interaction samples), which is what the loop does. When the
-streaming estimator interface exists (every method fed one sample record at a time), only the
-body of :func:`replay_methods` changes.
+Every method runs through the streaming estimator interface exactly as in the loop
+(:func:`hexsep.offline.replay`: the separator's phase logic, then the method's own update, one
+sample record at a time). The phases of the log (:class:`~hexsep.logs.phases.PhasePlan`, found
+by the loop's contact trigger or given as times) enter as a scheduled trigger at the plan's
+calibration sample, so the windows are the plan's. Signals a log does not carry (torque, rotor
+speeds, attitude, body velocities, per-rotor power) are NaN in the records: a method that reads
+one passes those samples through and records why, the others are unaffected.
 """
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from hexsep.logs.bag_writer import quaternion_from_rpy
 from hexsep.logs.phases import PhasePlan
-from hexsep.offline import BASELINE, reseparate, separation_windows
-from hexsep.separation import SeparationWarning, make_separator
+from hexsep.offline import replay
+from hexsep.separation.phases import PhaseConfig
 
 FIT_ERRORS = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
@@ -29,30 +32,62 @@ class MethodReplay:
     error: str | None = None
 
 
-def replay_methods(
-    series: dict, methods: list[str], *, seed: int, phases: PhasePlan
-) -> dict[str, MethodReplay]:
-    """Each method's F_inte_hat over the whole series, in the loop's phases.
+def record_series(series: dict) -> dict:
+    """``series`` with every signal a SampleRecord holds: missing ones NaN, attitude from rpy.
 
-    ``series`` has ``t`` [s], ``phase`` (the loop's convention, :meth:`PhasePlan.phase_column`)
-    and ``F_obse`` (n, 3) [N, in B]. Before interaction F_inte_hat = F_obse, as in the loop. A
-    method that cannot fit gets ``error`` instead of raising.
+    ``rotor_power`` is the log's ``power`` when it has one column per rotor (6), else absent.
     """
-    hover_start = float(series["t"][phases.hover])
-    n_cali = phases.calibration_samples
+    n = len(series["t"])
+    out = dict(series)
+    for name, width in (("tau_obse", 3), ("rotor_speeds", 6), ("w_B", 3), ("v_B", 3)):
+        if name not in out:
+            out[name] = np.full((n, width), np.nan)
+    if "q_WB" not in out:
+        out["q_WB"] = (quaternion_from_rpy(np.asarray(out["rpy_WB"], dtype=float))
+                       if "rpy_WB" in out else np.full((n, 4), np.nan))
+    power = out.get("power")
+    if power is not None and np.asarray(power).reshape(n, -1).shape[1] == 6:
+        out["rotor_power"] = np.asarray(power, dtype=float).reshape(n, 6)
+    return out
+
+
+def phase_config_of(plan: PhasePlan, t: np.ndarray, sample_period: float) -> PhaseConfig:
+    """The plan as the separator's PhaseConfig: hover from its sample, calibration scheduled."""
+    return PhaseConfig(hover_start=float(t[plan.hover]),
+                       calibration_samples=plan.calibration_samples,
+                       sample_period=sample_period, trigger="scheduled",
+                       scheduled_time=float(t[plan.calibration]))
+
+
+def replay_methods(
+    series: dict, methods: list[str], *, seed: int, phases: PhasePlan,
+    sample_period: float = 0.05,
+) -> dict[str, MethodReplay]:
+    """Each method's F_inte_hat over the whole series, in the plan's phases.
+
+    ``series`` has ``t`` [s] and ``F_obse`` (n, 3) [N, in B], and whatever other signals the
+    log carries. Before interaction F_inte_hat = F_obse, as in the loop. A method that cannot
+    separate (its fit failed, or it passed every interaction sample through) gets ``error``.
+    """
+    records = record_series(series)
+    config = phase_config_of(phases, np.asarray(series["t"], dtype=float), sample_period)
+    interaction = np.arange(len(series["t"])) >= phases.interaction
     results = {}
     for method in methods:
         try:
-            estimate = reseparate(series, method, seed=seed, hover_start=hover_start,
-                                  calibration_samples=n_cali)
-            diagnostics = None
-            if method != BASELINE:
-                F_prio, F_cali = separation_windows(series, hover_start, n_cali)
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", SeparationWarning)
-                    diagnostics = make_separator(method, seed=seed).fit(F_prio, F_cali).to_dict()
+            result = replay(records, method, seed=seed, config=config)
         except FIT_ERRORS as e:
             results[method] = MethodReplay(None, error=f"{type(e).__name__}: {e}")
             continue
-        results[method] = MethodReplay(estimate, diagnostics)
+        state = result.state
+        fit = state.diagnostics
+        diagnostics = fit.to_dict() if fit is not None else None
+        failure = state.failure
+        passed = np.all(result.F_inte_hat[interaction] == np.asarray(series["F_obse"])[
+            interaction]) and state.stream.bad_samples > 0
+        if failure or passed:
+            results[method] = MethodReplay(None, diagnostics, error=failure or (
+                "every interaction sample passed through: " + "; ".join(state.stream.events[:1])))
+            continue
+        results[method] = MethodReplay(result.F_inte_hat, diagnostics)
     return results

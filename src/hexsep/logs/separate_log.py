@@ -24,7 +24,7 @@ from hexsep.metrics import rmse
 from hexsep.offline import BASELINE, separation_windows
 from hexsep.params import ConfigError
 from hexsep.results import _atomic_write, write_summary
-from hexsep.separation import SEPARATION_METHODS
+from hexsep.separation import ESTIMATORS
 
 RESAMPLING_RULE = ("zero-order hold: each grid instant takes the latest sample stamped at or "
                    "before it (integer nanoseconds)")
@@ -35,8 +35,8 @@ _PARTS = {"F_obse": _AXES, "tau_obse": _AXES, "F_inte": _AXES, "p_WB": _AXES,
 
 def default_methods() -> list[str]:
     """The loop's default method first, then every other registered one, then the baseline."""
-    others = sorted(m for m in SEPARATION_METHODS if m != "thesis")
-    return ["thesis", *others, BASELINE] if "thesis" in SEPARATION_METHODS else [*others,
+    others = sorted(m for m in ESTIMATORS if m not in ("thesis", BASELINE))
+    return ["thesis", *others, BASELINE] if "thesis" in ESTIMATORS else [*others,
                                                                                   BASELINE]
 
 
@@ -64,7 +64,7 @@ class LogResult:
 
 
 def _check_options(methods, sample_period, calibration_duration, contact_threshold, max_gap):
-    known = [*sorted(SEPARATION_METHODS), BASELINE]
+    known = sorted(ESTIMATORS)
     for method in methods:
         if method not in known:
             raise ConfigError(f"--method {method!r} unknown; known: {', '.join(known)}")
@@ -201,7 +201,8 @@ def separate_log(
     else:
         plan = given_phases(s["t"], times, sample_period)
     series = {**s, "phase": plan.phase_column(len(s["t"]))}
-    replays = replay_methods(series, methods, seed=seed, phases=plan)
+    replays = replay_methods(series, methods, seed=seed, phases=plan,
+                             sample_period=sample_period)
     fitted = [m for m in methods if replays[m].F_inte_hat is not None]
     if not fitted:
         raise ConfigError("no method could separate this log: " + "; ".join(
