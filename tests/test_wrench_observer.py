@@ -71,3 +71,23 @@ def test_observed_normal_force_matches_contact_results(no_disturbance_push_run):
     truth = s["F_inte"][steady, 1].mean()
     assert truth < -3.0
     assert observed == pytest.approx(truth, rel=0.05)
+
+
+def test_float_update_equals_the_composition_of_the_pure_functions():
+    # observer_update (the update's fast path) against body_twist, generalized_momentum,
+    # momentum_rate_model and observer_step, each tested above, at random states.
+    from hexsep.systems.wrench_observer import body_twist, observer_update
+
+    rng = np.random.default_rng(13)
+    inertia = np.array([[0.05, 0.001, -0.002], [0.001, 0.06, 0.003], [-0.002, 0.003, 0.09]])
+    M, K_0 = rng.normal(size=(6, 6)) * 1e-5, rng.uniform(5.0, 20.0, 6)
+    for _ in range(20):
+        x = rng.normal(size=13)
+        w, delta = rng.uniform(-1200, 1200, 6), rng.normal(size=6)
+        R_WB, w_B, v_B = body_twist(x)
+        P = generalized_momentum(w_B, v_B, 2.5, inertia)
+        f = momentum_rate_model(R_WB, w_B, P, M @ (np.abs(w) * w), 2.5)
+        expected = observer_step(delta, P, f, K_0, 0.002)
+        got = observer_update(x, w, delta, M=M, mass=2.5, inertia=inertia.tolist(),
+                              K_0=K_0.tolist(), dt=0.002)
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)

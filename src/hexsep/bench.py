@@ -9,7 +9,9 @@ Measures, in one run on one machine, and prints and writes ``bench.json``:
 - the floor: the same plant and wall flown through the same manoeuvre by Drake C++
   primitives only (:func:`MakeFloorLoop`), and the ratio full / floor;
 - the separation core's fit time on the run's own samples;
-- sweep throughput with 1 and 2 worker processes, and the speed-up.
+- sweep throughput with 1 and 2 worker processes, and the speed-up;
+- the default plant next to today's former default, TAMSI at 2 ms (where the installed Drake
+  still has TAMSI): real-time factors in fresh processes, taken alternately, in the same run.
 
 No thresholds are asserted; the targets are printed next to the figures.
 """
@@ -43,6 +45,12 @@ TARGETS = {  # issue 5, on a 2-core machine
     "sweep_speedup_2_workers_min": 1.8,
     "peak_rss_mib_max": 1024.0,
 }
+TARGETS_ISSUE_13 = {  # the default plant on every Drake 1.51..1.58, against TAMSI (Drake <= 1.51)
+    "default_over_tamsi_rtf_min": 1.0,
+    "full_over_floor_max": 2.5,
+}
+# The former default plant (issue 5): TAMSI at 2 ms, the blocks at 500 Hz.
+TAMSI_REFERENCE = ("{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}}",)
 
 
 # ----------------------------------------------------------------------------- profiling
@@ -367,6 +375,25 @@ def measure_default_run(name: str, duration: float | None, overrides: tuple[str,
         return pool.submit(_run_in_fresh_process, name, duration, overrides).result()
 
 
+def measure_configurations(
+    name: str, duration: float | None, configurations: dict[str, tuple[str, ...]],
+    repeats: int = 2,
+) -> dict:
+    """Real-time factor of each configuration (overrides), fresh processes, taken alternately.
+
+    Returns {label: {overrides, real_time_factor (best), samples}}; the machine's load moves
+    every sample alike, so the labels compare within one call.
+    """
+    samples: dict[str, list[float]] = {label: [] for label in configurations}
+    for _ in range(repeats):
+        for label, overrides in configurations.items():
+            samples[label].append(measure_default_run(name, duration, overrides)
+                                  ["real_time_factor"])
+    return {label: {"overrides": list(configurations[label]),
+                    "real_time_factor": max(values), "samples": values}
+            for label, values in samples.items()}
+
+
 def measure_profile(
     name: str, duration: float | None, repeats: int = 2, overrides: tuple[str, ...] = ()
 ) -> dict:
@@ -471,6 +498,8 @@ def machine() -> dict:
     """Where the figures come from."""
     from importlib.metadata import PackageNotFoundError, version
 
+    from hexsep.drake_support import contact_approximations
+
     try:
         drake = version("drake")
     except PackageNotFoundError:
@@ -485,6 +514,7 @@ def machine() -> dict:
         pass
     return {"cpu": model, "cores": os.cpu_count(), "python": platform.python_version(),
             "drake": drake, "numpy": np.__version__,
+            "contact_approximations": contact_approximations(),
             "platform": platform.platform(),
             "load_average_at_start": list(os.getloadavg())}
 
@@ -500,6 +530,24 @@ def sweep_line(sw: dict | None, t: dict) -> str:
             f"2 workers {sw['wall_2_workers_s']:.1f} s ({sw['runs_per_min_2_workers']:.1f} "
             f"runs/min), speed-up {sw['speedup_2_workers']:.2f}   "
             f"target >= {t['sweep_speedup_2_workers_min']:g}")
+
+
+def comparison_line(configurations: dict | None) -> str:
+    """The default plant against TAMSI (alternate fresh-process runs) as report lines."""
+    if not configurations:
+        return "default vs TAMSI: not measured (this Drake has no TAMSI, or --set was given)"
+    lines = ["real-time factor by plant configuration (fresh processes, alternately, best of "
+             f"{len(next(iter(configurations.values()))['samples'])}):"]
+    for label, c in configurations.items():
+        samples = ", ".join(f"{v:.2f}" for v in c["samples"])
+        lines.append(f"  {label:<10}{c['real_time_factor']:7.2f}  (samples {samples})  "
+                     f"{' '.join(c['overrides']) or 'scenario defaults'}")
+    if {"default", "tamsi"} <= configurations.keys():
+        ratio = (configurations["default"]["real_time_factor"]
+                 / configurations["tamsi"]["real_time_factor"])
+        lines.append(f"  default / tamsi: {ratio:.2f}   target >= "
+                     f"{TARGETS_ISSUE_13['default_over_tamsi_rtf_min']:g}")
+    return "\n".join(lines)
 
 
 def format_report(figures: dict) -> str:
@@ -544,6 +592,7 @@ def format_report(figures: dict) -> str:
         for cb, c in sorted(b["callbacks"].items(), key=lambda kv: -kv[1]["calls"]
                             * kv[1]["us_per_call"]):
             lines.append(f"{'':<20}{cb:<26}{c['calls']:>9}{c['us_per_call']:>10.1f}")
+    lines += ["", comparison_line(figures.get("configurations"))]
     met = figures["met"]
     verdict = {True: "met", False: "NOT met", None: "not measured"}
     lines += ["", "targets: " + ", ".join(f"{k} {verdict[v]}" for k, v in met.items())]
@@ -552,13 +601,16 @@ def format_report(figures: dict) -> str:
 
 def run_bench(
     *, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int = 5,
-    overrides: tuple[str, ...] = (), sweep: bool = True,
+    overrides: tuple[str, ...] = (), sweep: bool = True, compare: bool = True,
 ) -> dict:
     """All the figures of one benchmark run (see the module docstring).
 
     ``overrides`` (YAML snippets) apply to the timed scenario and the floor, not to the sweep,
-    which runs the scenarios as ``hexsep sweep`` does.
+    which runs the scenarios as ``hexsep sweep`` does. ``compare`` times the default plant
+    against :data:`TAMSI_REFERENCE` when this Drake has TAMSI and no overrides are given.
     """
+    from hexsep.drake_support import has_tamsi
+
     duration = QUICK_DURATION if quick else None
     sweep_names = SWEEP_SCENARIOS[:2] if quick else SWEEP_SCENARIOS
     sweep_duration = QUICK_SWEEP_DURATION if quick else SWEEP_DURATION
@@ -575,6 +627,11 @@ def run_bench(
                           fit_repeats)
         fit["synthetic"] = True
     sweep = measure_sweep(sweep_names, sweep_duration) if sweep else None
+    configurations = None
+    if compare and not overrides and has_tamsi():
+        configurations = measure_configurations(
+            scenario, duration, {"default": (), "tamsi": TAMSI_REFERENCE},
+            repeats=1 if quick else 2)
     scenario_obj = _load(scenario, duration, overrides)
     figures = {
         "scenario": scenario,
@@ -591,7 +648,9 @@ def run_bench(
         "profile": profile,
         "fit": fit,
         "sweep": sweep,
+        "configurations": configurations,
         "targets": TARGETS,
+        "targets_issue_13": TARGETS_ISSUE_13,
     }
     figures["met"] = {
         "real_time_factor": run["real_time_factor"] >= TARGETS["real_time_factor_min"],
@@ -599,6 +658,12 @@ def run_bench(
         "sweep_speedup": None if sweep is None
         else sweep["speedup_2_workers"] >= TARGETS["sweep_speedup_2_workers_min"],
         "peak_rss": run["peak_rss_mib"] < TARGETS["peak_rss_mib_max"],
+        "default_over_tamsi_rtf": None if configurations is None
+        else configurations["default"]["real_time_factor"]
+        >= configurations["tamsi"]["real_time_factor"]
+        * TARGETS_ISSUE_13["default_over_tamsi_rtf_min"],
+        "full_over_floor_issue_13":
+            profile["full_over_floor"] <= TARGETS_ISSUE_13["full_over_floor_max"],
     }
     return figures
 
@@ -619,11 +684,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="scenario override for the timed run and the floor, e.g. "
                              "'{plant: {time_step: 0.001}}' (repeatable; not the sweep)")
     parser.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
+    parser.add_argument("--no-compare", action="store_true",
+                        help="skip the default-vs-TAMSI real-time factors")
     if argv and argv[0] == "--":  # `hexsep bench -- --quick` passes the separator through
         argv = argv[1:]
     args = parser.parse_args(argv)
     figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats,
-                        overrides=tuple(args.set), sweep=not args.no_sweep)
+                        overrides=tuple(args.set), sweep=not args.no_sweep,
+                        compare=not args.no_compare)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(figures, indent=2) + "\n")
     print(format_report(figures))

@@ -15,6 +15,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from hexsep.drake_support import validate_plant_config
 from hexsep.params import (
     ConfigError,
     HexarotorParams,
@@ -88,10 +89,11 @@ class Scenario:
     seed: int = 0  # seeds the wind noise and FastICA
     duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
     model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
-    # 2 ms with TAMSI: see README "Performance" for what this trades against 1 ms "lagged".
+    # 4 ms "lagged" (SAP), in every Drake 1.51..1.58; the control blocks keep their own
+    # period (controller.period, 2 ms). docs/performance.md: what this trades against TAMSI.
     plant: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
-            time_step=0.002, discrete_contact_approximation="tamsi"
+            time_step=0.004, discrete_contact_approximation="lagged"
         )
     )
     hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
@@ -176,8 +178,7 @@ def ValidateScenario(s: Scenario) -> None:
     validate_tether(s.tether)
     if not (math.isfinite(s.duration) and s.duration >= 0):
         raise ConfigError(f"duration must be > 0 [s] (0 = whole trajectory), got {s.duration}")
-    if not (math.isfinite(s.plant.time_step) and s.plant.time_step > 0):
-        raise ConfigError(f"plant.time_step must be > 0 [s], got {s.plant.time_step}")
+    validate_plant_config(s.plant)  # time step; contact approximation this Drake has
     if s.model_tilt_deg and not 0.0 < s.model_tilt_deg < 90.0:
         raise ConfigError(f"model_tilt_deg must lie in (0, 90) deg, got {s.model_tilt_deg}")
     for label, tilt in [("hexarotor.tilt_deg", None), ("model_tilt_deg", s.controller_tilt_deg)]:

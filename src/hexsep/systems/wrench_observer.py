@@ -8,6 +8,8 @@ from pydrake.systems.framework import LeafSystem
 from hexsep.kinematics import GRAVITY_W, rotation_from_quaternion
 from hexsep.systems._cache import DeclareArrayCache
 
+_GRAVITY = tuple(GRAVITY_W.tolist())
+
 
 def body_twist(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(R_WB, w_B [rad/s], v_B [m/s]): the body-frame twist T = (w, v) of the free-body state.
@@ -39,6 +41,50 @@ def momentum_rate_model(
     ])
     rigid[3:] += mass * (GRAVITY_W @ R_WB)
     return rigid + W_p
+
+
+def observer_update(
+    x: np.ndarray, w: np.ndarray, delta: np.ndarray, *, M: np.ndarray, mass: float,
+    inertia, K_0, dt: float,
+) -> np.ndarray:
+    """delta one step later from the plant state x and rotor speeds w [rad/s].
+
+    The composition :func:`body_twist`, :func:`generalized_momentum`,
+    :func:`momentum_rate_model` (W_p = M |w| w) and :func:`observer_step`, on Python
+    floats: it runs at the controller rate, where numpy's per-call overhead on 3-vectors
+    would dominate. ``inertia`` is a 3x3 nested sequence, ``K_0`` a 6-sequence.
+    """
+    qw, qx, qy, qz, _, _, _, ox, oy, oz, ux, uy, uz = x.tolist()
+    n = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
+    r00, r01, r02 = 1 - n * (qy * qy + qz * qz), n * (qx * qy - qw * qz), n * (qx * qz + qw * qy)
+    r10, r11, r12 = n * (qx * qy + qw * qz), 1 - n * (qx * qx + qz * qz), n * (qy * qz - qw * qx)
+    r20, r21, r22 = n * (qx * qz - qw * qy), n * (qy * qz + qw * qx), 1 - n * (qx * qx + qy * qy)
+    # w_B = R_BW w_W, v_B = R_BW v_W.
+    wx, wy, wz = r00 * ox + r10 * oy + r20 * oz, r01 * ox + r11 * oy + r21 * oz, \
+        r02 * ox + r12 * oy + r22 * oz
+    vx, vy, vz = r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz, \
+        r02 * ux + r12 * uy + r22 * uz
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia
+    ax = i00 * wx + i01 * wy + i02 * wz
+    ay = i10 * wx + i11 * wy + i12 * wz
+    az = i20 * wx + i21 * wy + i22 * wz
+    bx, by, bz = mass * vx, mass * vy, mass * vz
+    # m R_WB^T g with g = (gx, gy, gz) in W.
+    gx, gy, gz = (mass * g for g in _GRAVITY)
+    W_p = (M @ (np.abs(w) * w)).tolist()
+    f = (
+        wz * ay - wy * az + W_p[0],
+        wx * az - wz * ax + W_p[1],
+        wy * ax - wx * ay + W_p[2],
+        wz * by - wy * bz + r00 * gx + r10 * gy + r20 * gz + W_p[3],
+        wx * bz - wz * bx + r01 * gx + r11 * gy + r21 * gz + W_p[4],
+        wy * bx - wx * by + r02 * gx + r12 * gy + r22 * gz + W_p[5],
+    )
+    P = (ax, ay, az, bx, by, bz)
+    return np.array([
+        d + dt * (fi + k * (p - d))
+        for d, p, fi, k in zip(delta.tolist(), P, f, K_0, strict=True)
+    ])
 
 
 def observer_step(
@@ -78,6 +124,10 @@ class WrenchObserver(LeafSystem):
         self._inertia = np.asarray(inertia, dtype=float)
         self._K_0 = np.asarray(gain, dtype=float)
         self._dt = period
+        self._floats = dict(  # observer_update's arguments, converted once
+            M=self._M, mass=float(mass),
+            inertia=tuple(tuple(row) for row in self._inertia.tolist()),
+            K_0=tuple(self._K_0.tolist()), dt=float(period))
         self._plant_state = self.DeclareVectorInputPort("plant_state", 13)
         self._rotor_speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
         initial = np.zeros(6) if delta_initial is None else np.asarray(delta_initial, float)
@@ -107,8 +157,6 @@ class WrenchObserver(LeafSystem):
         return self._K_0 * (P - context.get_discrete_state_vector().value())
 
     def _update(self, context, discrete_state):
-        R_WB, w_B, P = self._momentum(context)
-        w = self._rotor_speeds.Eval(context)
-        f = momentum_rate_model(R_WB, w_B, P, self._M @ (np.abs(w) * w), self._mass)
-        delta = context.get_discrete_state(0).value()
-        discrete_state.set_value(0, observer_step(delta, P, f, self._K_0, self._dt))
+        discrete_state.set_value(0, observer_update(
+            self._plant_state.Eval(context), self._rotor_speeds.Eval(context),
+            context.get_discrete_state(0).value(), **self._floats))
