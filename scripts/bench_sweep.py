@@ -6,6 +6,13 @@ with the per-run plots, the figures and REPORT.md, and prints the wall time agai
 writes the figures.
 
     python scripts/bench_sweep.py [--jobs 2] [--out DIR] [--json bench_sweep.json]
+                                  [--set YAML ...] [--compare-tamsi]
+
+``--set`` applies a scenario override to every scenario (each is resolved, overridden and
+written to a temporary scenario folder that the workers read through ``$HEXSEP_SCENARIOS``).
+``--compare-tamsi`` times the default sweep and then the same sweep on the former default
+plant, TAMSI at 2 ms (``hexsep.bench.TAMSI_REFERENCE``, where this Drake has TAMSI), one
+after the other, and prints the ratio.
 """
 
 from __future__ import annotations
@@ -18,10 +25,34 @@ import tempfile
 import time
 from pathlib import Path
 
-from hexsep.scenario import ScenarioNames
+from hexsep.scenario import DumpScenario, LoadScenario, ScenarioNames
 from hexsep.sweep import run_sweep
 
 TARGET_S = 120.0  # [s] wall time of the default sweep on the 2-core machine (issue 4)
+
+
+def time_sweep(names: list[str], jobs: int, out: Path | None, overrides: list[str]):
+    """(records, wall s) of ``run_sweep`` over ``names`` with ``overrides`` on every scenario."""
+    with tempfile.TemporaryDirectory() as tmp:
+        previous = os.environ.get("HEXSEP_SCENARIOS")
+        if overrides:
+            folder = Path(tmp) / "scenarios"
+            folder.mkdir()
+            for name in names:
+                scenario = LoadScenario(name, overrides=overrides)
+                (folder / f"{name}.yaml").write_text(DumpScenario(scenario))
+            os.environ["HEXSEP_SCENARIOS"] = str(folder)
+        try:
+            start = time.perf_counter()
+            records = run_sweep(names, out or Path(tmp) / "sweep", jobs=jobs, force=True)
+            wall = time.perf_counter() - start
+        finally:
+            if overrides:
+                if previous is None:
+                    os.environ.pop("HEXSEP_SCENARIOS", None)
+                else:
+                    os.environ["HEXSEP_SCENARIOS"] = previous
+    return records, wall
 
 
 def main() -> int:
@@ -29,18 +60,19 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, help="output folder (default: a temporary one)")
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
+    parser.add_argument("--set", action="append", default=[], metavar="YAML",
+                        help="scenario override for every scenario (repeatable)")
+    parser.add_argument("--compare-tamsi", action="store_true",
+                        help="then time the same sweep on TAMSI at 2 ms and print the ratio")
     args = parser.parse_args()
     names = ScenarioNames()
     load = os.getloadavg()
-    with tempfile.TemporaryDirectory() as tmp:
-        out = args.out or Path(tmp)
-        start = time.perf_counter()
-        records = run_sweep(names, out, jobs=args.jobs, force=True)
-        wall = time.perf_counter() - start
+    records, wall = time_sweep(names, args.jobs, args.out, args.set)
     simulated = sum((r.get("summary") or {}).get("simulated_time", 0.0) for r in records)
     figures = {
         "scenarios": len(names),
         "jobs": args.jobs,
+        "overrides": args.set,
         "statuses": {r["name"]: r["status"] for r in records},
         "wall_s": wall,
         "simulated_s": simulated,
@@ -55,9 +87,28 @@ def main() -> int:
           f"{wall / TARGET_S:.2f} ({os.cpu_count()} cores, load {load[0]:.2f} at start)")
     for r in records:
         print(f"  {r['name']:<26} {r['status']:<8} {r['wall_time']:6.1f} s")
+    ok = all(r["status"] == "done" for r in records)
+    if args.compare_tamsi:
+        from hexsep.bench import TAMSI_REFERENCE
+        from hexsep.drake_support import has_tamsi
+
+        if not has_tamsi():
+            print("TAMSI sweep: not timed, this Drake has no TAMSI")
+        else:
+            tamsi_load = os.getloadavg()
+            tamsi_records, tamsi_wall = time_sweep(names, args.jobs, None,
+                                                   [*args.set, *TAMSI_REFERENCE])
+            ok = ok and all(r["status"] == "done" for r in tamsi_records)
+            figures["tamsi"] = {"overrides": [*args.set, *TAMSI_REFERENCE], "wall_s": tamsi_wall,
+                                "load_average_at_start": tamsi_load,
+                                "per_run_wall_s": {r["name"]: r["wall_time"]
+                                                   for r in tamsi_records}}
+            figures["wall_over_tamsi"] = wall / tamsi_wall
+            print(f"same sweep on TAMSI at 2 ms (timed next, load {tamsi_load[0]:.2f} at "
+                  f"start): {tamsi_wall:.1f} s wall; this sweep / TAMSI {wall / tamsi_wall:.2f}")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=1) + "\n")
-    return 0 if all(r["status"] == "done" for r in records) else 1
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

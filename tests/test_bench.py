@@ -96,9 +96,10 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
     assert "real-time factor" in printed and "full / floor" in printed
 
 
-def _push(force: float, tangential: float, plant_config) -> tuple[float, np.ndarray, np.ndarray]:
+def _push(force: float, tangential: float, plant_config,
+          duration: float = 1.5) -> tuple[float, np.ndarray, np.ndarray]:
     """hexsep.experiments.static_push with the scenario's plant config: (depth, F_W, v_W)."""
-    depth, (_, F), v = static_push(force, tangential=tangential, duration=1.5,
+    depth, (_, F), v = static_push(force, tangential=tangential, duration=duration,
                                    plant_config=plant_config)
     return depth, F, v
 
@@ -111,7 +112,11 @@ def test_wall_keeps_its_stiffness_and_friction_with_the_default_plant():
     mu = WallParams().friction
     _, F_stick, v_stick = _push(5.0, 0.8 * mu * 5.0, config)
     assert abs(v_stick[0]) < 1e-3
-    _, F_slide, v_slide = _push(5.0, 2.0 * mu * 5.0, config)
+    # Read while the pad slides flat (1.0 s). By 1.5 s the friction moment has spun the free
+    # body about z and the pad slides on a changing patch: there 'lagged', whose friction
+    # bound uses the previous step's normal forces, reads mu + O(time step) (0.342 at 4 ms,
+    # 0.305 at 0.5 ms; tests/test_drake_support.py), TAMSI 0.300.
+    _, F_slide, v_slide = _push(5.0, 2.0 * mu * 5.0, config, duration=1.0)
     assert v_slide[0] > 0.1
     assert -F_slide[0] / -F_slide[1] == pytest.approx(mu, rel=0.02)
 

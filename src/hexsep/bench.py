@@ -49,8 +49,9 @@ TARGETS_ISSUE_13 = {  # the default plant on every Drake 1.51..1.58, against TAM
     "default_over_tamsi_rtf_min": 1.0,
     "full_over_floor_max": 2.5,
 }
-# The former default plant (issue 5): TAMSI at 2 ms, the blocks at 500 Hz.
-TAMSI_REFERENCE = ("{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}}",)
+# The former default (issue 5): plant 2 ms with TAMSI, controller, observer, rotors at 500 Hz.
+TAMSI_REFERENCE = ("{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}, "
+                   "controller: {period: 0.002}}",)
 
 
 # ----------------------------------------------------------------------------- profiling

@@ -53,7 +53,7 @@ class TrajectoryParams:
 class ControllerParams:
     """Impedance controller on E (§2.1, SPEC §3.5); gains in W for translation, B for rotation."""
 
-    period: float = 0.002  # [s] discrete update period (500 Hz; README "Performance")
+    period: float = 0.0025  # [s] discrete update period, 400 Hz (docs/performance.md)
     stiffness_translation: list[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # [N/m]
     damping_translation: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # [N s/m]
     stiffness_rotation: list[float] = field(default_factory=lambda: [30.0, 30.0, 60.0])  # [N m/rad]
@@ -89,11 +89,12 @@ class Scenario:
     seed: int = 0  # seeds the wind noise and FastICA
     duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
     model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
-    # 4 ms "lagged" (SAP), in every Drake 1.51..1.58; the control blocks keep their own
-    # period (controller.period, 2 ms). docs/performance.md: what this trades against TAMSI.
+    # 5 ms "lagged" (SAP), in every Drake 1.51..1.58; the controller, observer and rotors
+    # keep their own period (controller.period, 2.5 ms). docs/performance.md: what this
+    # trades against the former 2 ms TAMSI.
     plant: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
-            time_step=0.004, discrete_contact_approximation="lagged"
+            time_step=0.005, discrete_contact_approximation="lagged"
         )
     )
     hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
