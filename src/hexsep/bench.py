@@ -352,14 +352,16 @@ def _run_in_fresh_process(name: str, duration: float | None, overrides: tuple[st
     """One ``Simulate`` (no files) in this process: speed, peak RSS, separator samples."""
     from hexsep.simulate import Simulate
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     result = Simulate(_load(name, duration, overrides), plots=False)
-    total = time.perf_counter() - start
+    total, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     state = result.separator_state
     return {
         "simulated_s": result.summary["simulated_time"],
         "loop_wall_s": result.summary["wall_time"],
         "simulate_call_wall_s": total,
+        "simulate_call_cpu_s": cpu,
+        "cpu_real_time_factor": result.summary["simulated_time"] / cpu,
         "real_time_factor": result.summary["real_time_factor"],
         "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         "F_prio": state.F_prio.tolist(),
@@ -386,12 +388,15 @@ def measure_configurations(
     every sample alike, so the labels compare within one call.
     """
     samples: dict[str, list[float]] = {label: [] for label in configurations}
+    cpu: dict[str, list[float]] = {label: [] for label in configurations}
     for _ in range(repeats):
         for label, overrides in configurations.items():
-            samples[label].append(measure_default_run(name, duration, overrides)
-                                  ["real_time_factor"])
+            run = measure_default_run(name, duration, overrides)
+            samples[label].append(run["real_time_factor"])
+            cpu[label].append(run["cpu_real_time_factor"])
     return {label: {"overrides": list(configurations[label]),
-                    "real_time_factor": max(values), "samples": values}
+                    "real_time_factor": max(values), "samples": values,
+                    "cpu_real_time_factor": max(cpu[label]), "cpu_samples": cpu[label]}
             for label, values in samples.items()}
 
 
@@ -541,13 +546,15 @@ def comparison_line(configurations: dict | None) -> str:
              f"{len(next(iter(configurations.values()))['samples'])}):"]
     for label, c in configurations.items():
         samples = ", ".join(f"{v:.2f}" for v in c["samples"])
-        lines.append(f"  {label:<10}{c['real_time_factor']:7.2f}  (samples {samples})  "
+        cpu = ", ".join(f"{v:.2f}" for v in c["cpu_samples"])
+        lines.append(f"  {label:<10}{c['real_time_factor']:7.2f}  (samples {samples}; "
+                     f"simulated s per CPU s {cpu})  "
                      f"{' '.join(c['overrides']) or 'scenario defaults'}")
     if {"default", "tamsi"} <= configurations.keys():
-        ratio = (configurations["default"]["real_time_factor"]
-                 / configurations["tamsi"]["real_time_factor"])
-        lines.append(f"  default / tamsi: {ratio:.2f}   target >= "
-                     f"{TARGETS_ISSUE_13['default_over_tamsi_rtf_min']:g}")
+        d, t = configurations["default"], configurations["tamsi"]
+        lines.append(f"  default / tamsi: {d['real_time_factor'] / t['real_time_factor']:.2f} "
+                     f"(per CPU s {d['cpu_real_time_factor'] / t['cpu_real_time_factor']:.2f})"
+                     f"   target >= {TARGETS_ISSUE_13['default_over_tamsi_rtf_min']:g}")
     return "\n".join(lines)
 
 
@@ -565,7 +572,8 @@ def format_report(figures: dict) -> str:
         "",
         f"real-time factor (Simulate, fresh process): {r['real_time_factor']:.2f}  "
         f"({r['simulated_s']:.1f} sim s in {r['loop_wall_s']:.2f} wall s; whole Simulate call "
-        f"{r['simulate_call_wall_s']:.2f} s)   target >= {t['real_time_factor_min']:g}",
+        f"{r['simulate_call_wall_s']:.2f} s, {r['simulate_call_cpu_s']:.2f} CPU s)   "
+        f"target >= {t['real_time_factor_min']:g}",
         f"full loop, bare AdvanceTo: {p['full_wall_s']:.2f} s "
         f"(RTF {p['full_bare_real_time_factor']:.2f})"
         f"   floor (C++ only): {p['floor_wall_s']:.2f} s (RTF {p['floor_real_time_factor']:.2f})",
