@@ -94,6 +94,15 @@ def test_quick_bench_writes_the_figures(tmp_path, capsys):
     assert figures["fit"]["median_ms"] > 0
     printed = capsys.readouterr().out
     assert "real-time factor" in printed and "full / floor" in printed
+    from hexsep.drake_support import has_tamsi
+
+    if has_tamsi():  # the default and TAMSI side by side, in the same run
+        assert figures["configurations"]["default"]["overrides"] == []
+        assert figures["configurations"]["tamsi"]["overrides"] == list(bench.TAMSI_REFERENCE)
+        assert all(c["real_time_factor"] > 0 for c in figures["configurations"].values())
+        assert "default / tamsi" in printed
+    else:
+        assert figures["configurations"] is None and "this Drake has no TAMSI" in printed
 
 
 def _push(force: float, tangential: float, plant_config,
