@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -31,8 +32,18 @@ from hexsep.sweep import run_sweep
 TARGET_S = 120.0  # [s] wall time of the default sweep on the 2-core machine (issue 4)
 
 
+def _cpu_s() -> float:
+    """CPU seconds (user + system) of this process and its finished children."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                  resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
 def time_sweep(names: list[str], jobs: int, out: Path | None, overrides: list[str]):
-    """(records, wall s) of ``run_sweep`` over ``names`` with ``overrides`` on every scenario."""
+    """(records, wall s, CPU s) of ``run_sweep`` over ``names``, ``overrides`` on each scenario.
+
+    The CPU time counts the worker processes (joined when the sweep ends); the machine's
+    load moves it less than the wall time.
+    """
     with tempfile.TemporaryDirectory() as tmp:
         previous = os.environ.get("HEXSEP_SCENARIOS")
         if overrides:
@@ -43,16 +54,16 @@ def time_sweep(names: list[str], jobs: int, out: Path | None, overrides: list[st
                 (folder / f"{name}.yaml").write_text(DumpScenario(scenario))
             os.environ["HEXSEP_SCENARIOS"] = str(folder)
         try:
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), _cpu_s()
             records = run_sweep(names, out or Path(tmp) / "sweep", jobs=jobs, force=True)
-            wall = time.perf_counter() - start
+            wall, cpu = time.perf_counter() - start, _cpu_s() - cpu_start
         finally:
             if overrides:
                 if previous is None:
                     os.environ.pop("HEXSEP_SCENARIOS", None)
                 else:
                     os.environ["HEXSEP_SCENARIOS"] = previous
-    return records, wall
+    return records, wall, cpu
 
 
 def main() -> int:
@@ -67,7 +78,7 @@ def main() -> int:
     args = parser.parse_args()
     names = ScenarioNames()
     load = os.getloadavg()
-    records, wall = time_sweep(names, args.jobs, args.out, args.set)
+    records, wall, cpu = time_sweep(names, args.jobs, args.out, args.set)
     simulated = sum((r.get("summary") or {}).get("simulated_time", 0.0) for r in records)
     figures = {
         "scenarios": len(names),
@@ -75,6 +86,7 @@ def main() -> int:
         "overrides": args.set,
         "statuses": {r["name"]: r["status"] for r in records},
         "wall_s": wall,
+        "cpu_s": cpu,
         "simulated_s": simulated,
         "target_s": TARGET_S,
         "wall_over_target": wall / TARGET_S,
@@ -82,9 +94,11 @@ def main() -> int:
         "machine": {"cores": os.cpu_count(), "load_average_at_start": load,
                     "python": platform.python_version()},
     }
-    print(f"default sweep: {len(names)} scenarios, {simulated:.0f} simulated s, --jobs "
-          f"{args.jobs}: {wall:.1f} s wall; target {TARGET_S:.0f} s; wall / target "
-          f"{wall / TARGET_S:.2f} ({os.cpu_count()} cores, load {load[0]:.2f} at start)")
+    label = f"sweep with {' '.join(args.set)}" if args.set else "default sweep"
+    print(f"{label}: {len(names)} scenarios, {simulated:.0f} simulated s, --jobs "
+          f"{args.jobs}: {wall:.1f} s wall, {cpu:.1f} CPU s; target {TARGET_S:.0f} s; "
+          f"wall / target {wall / TARGET_S:.2f} ({os.cpu_count()} cores, load {load[0]:.2f} "
+          f"at start)")
     for r in records:
         print(f"  {r['name']:<26} {r['status']:<8} {r['wall_time']:6.1f} s")
     ok = all(r["status"] == "done" for r in records)
@@ -96,16 +110,19 @@ def main() -> int:
             print("TAMSI sweep: not timed, this Drake has no TAMSI")
         else:
             tamsi_load = os.getloadavg()
-            tamsi_records, tamsi_wall = time_sweep(names, args.jobs, None,
-                                                   [*args.set, *TAMSI_REFERENCE])
+            tamsi_records, tamsi_wall, tamsi_cpu = time_sweep(
+                names, args.jobs, None, [*args.set, *TAMSI_REFERENCE])
             ok = ok and all(r["status"] == "done" for r in tamsi_records)
             figures["tamsi"] = {"overrides": [*args.set, *TAMSI_REFERENCE], "wall_s": tamsi_wall,
+                                "cpu_s": tamsi_cpu,
                                 "load_average_at_start": tamsi_load,
                                 "per_run_wall_s": {r["name"]: r["wall_time"]
                                                    for r in tamsi_records}}
             figures["wall_over_tamsi"] = wall / tamsi_wall
+            figures["cpu_over_tamsi"] = cpu / tamsi_cpu
             print(f"same sweep on TAMSI at 2 ms (timed next, load {tamsi_load[0]:.2f} at "
-                  f"start): {tamsi_wall:.1f} s wall; this sweep / TAMSI {wall / tamsi_wall:.2f}")
+                  f"start): {tamsi_wall:.1f} s wall, {tamsi_cpu:.1f} CPU s; this sweep / TAMSI "
+                  f"{wall / tamsi_wall:.2f} wall, {cpu / tamsi_cpu:.2f} CPU")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=1) + "\n")
     return 0 if ok else 1
