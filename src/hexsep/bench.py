@@ -9,7 +9,9 @@ Measures, in one run on one machine, and prints and writes ``bench.json``:
 - the floor: the same plant and wall flown through the same manoeuvre by Drake C++
   primitives only (:func:`MakeFloorLoop`), and the ratio full / floor;
 - the separation core's fit time on the run's own samples;
-- sweep throughput with 1 and 2 worker processes, and the speed-up.
+- sweep throughput with 1 and 2 worker processes, and the speed-up;
+- the default plant next to today's former default, TAMSI at 2 ms (where the installed Drake
+  still has TAMSI): real-time factors in fresh processes, taken alternately, in the same run.
 
 No thresholds are asserted; the targets are printed next to the figures.
 """
@@ -46,6 +48,13 @@ TARGETS = {  # issue 5, on a 2-core machine
 }
 AIRSPEED_SCENARIO = "turbulence_moderate"  # timed next to DEFAULT_SCENARIO (issue 9)
 AERO_BLOCKS = ("wind", "wind_velocity", "power_sensor")  # the airspeed model's Python blocks
+TARGETS_ISSUE_13 = {  # the default plant on every Drake 1.51..1.58, against TAMSI (Drake <= 1.51)
+    "default_over_tamsi_rtf_min": 1.0,
+    "full_over_floor_max": 2.5,
+}
+# The former default (issue 5): plant 2 ms with TAMSI, controller, observer, rotors at 500 Hz.
+TAMSI_REFERENCE = ("{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}, "
+                   "controller: {period: 0.002}}",)
 
 
 # ----------------------------------------------------------------------------- profiling
@@ -348,14 +357,16 @@ def _run_in_fresh_process(name: str, duration: float | None, overrides: tuple[st
     """One ``Simulate`` (no files) in this process: speed, peak RSS, separator samples."""
     from hexsep.simulate import Simulate
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     result = Simulate(_load(name, duration, overrides), plots=False)
-    total = time.perf_counter() - start
+    total, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     state = result.separator_state
     return {
         "simulated_s": result.summary["simulated_time"],
         "loop_wall_s": result.summary["wall_time"],
         "simulate_call_wall_s": total,
+        "simulate_call_cpu_s": cpu,
+        "cpu_real_time_factor": result.summary["simulated_time"] / cpu,
         "real_time_factor": result.summary["real_time_factor"],
         "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         "F_prio": state.F_prio.tolist(),
@@ -370,6 +381,28 @@ def measure_default_run(name: str, duration: float | None, overrides: tuple[str,
 
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         return pool.submit(_run_in_fresh_process, name, duration, overrides).result()
+
+
+def measure_configurations(
+    name: str, duration: float | None, configurations: dict[str, tuple[str, ...]],
+    repeats: int = 2,
+) -> dict:
+    """Real-time factor of each configuration (overrides), fresh processes, taken alternately.
+
+    Returns {label: {overrides, real_time_factor (best), samples}}; the machine's load moves
+    every sample alike, so the labels compare within one call.
+    """
+    samples: dict[str, list[float]] = {label: [] for label in configurations}
+    cpu: dict[str, list[float]] = {label: [] for label in configurations}
+    for _ in range(repeats):
+        for label, overrides in configurations.items():
+            run = measure_default_run(name, duration, overrides)
+            samples[label].append(run["real_time_factor"])
+            cpu[label].append(run["cpu_real_time_factor"])
+    return {label: {"overrides": list(configurations[label]),
+                    "real_time_factor": max(values), "samples": values,
+                    "cpu_real_time_factor": max(cpu[label]), "cpu_samples": cpu[label]}
+            for label, values in samples.items()}
 
 
 def measure_profile(
@@ -566,6 +599,8 @@ def machine() -> dict:
     """Where the figures come from."""
     from importlib.metadata import PackageNotFoundError, version
 
+    from hexsep.drake_support import contact_approximations
+
     try:
         drake = version("drake")
     except PackageNotFoundError:
@@ -580,6 +615,7 @@ def machine() -> dict:
         pass
     return {"cpu": model, "cores": os.cpu_count(), "python": platform.python_version(),
             "drake": drake, "numpy": np.__version__,
+            "contact_approximations": contact_approximations(),
             "platform": platform.platform(),
             "load_average_at_start": list(os.getloadavg())}
 
@@ -597,6 +633,26 @@ def sweep_line(sw: dict | None, t: dict) -> str:
             f"target >= {t['sweep_speedup_2_workers_min']:g}")
 
 
+def comparison_line(configurations: dict | None) -> str:
+    """The default plant against TAMSI (alternate fresh-process runs) as report lines."""
+    if not configurations:
+        return "default vs TAMSI: not measured (this Drake has no TAMSI, or --set was given)"
+    lines = ["real-time factor by plant configuration (fresh processes, alternately, best of "
+             f"{len(next(iter(configurations.values()))['samples'])}):"]
+    for label, c in configurations.items():
+        samples = ", ".join(f"{v:.2f}" for v in c["samples"])
+        cpu = ", ".join(f"{v:.2f}" for v in c["cpu_samples"])
+        lines.append(f"  {label:<10}{c['real_time_factor']:7.2f}  (samples {samples}; "
+                     f"simulated s per CPU s {cpu})  "
+                     f"{' '.join(c['overrides']) or 'scenario defaults'}")
+    if {"default", "tamsi"} <= configurations.keys():
+        d, t = configurations["default"], configurations["tamsi"]
+        lines.append(f"  default / tamsi: {d['real_time_factor'] / t['real_time_factor']:.2f} "
+                     f"(per CPU s {d['cpu_real_time_factor'] / t['cpu_real_time_factor']:.2f})"
+                     f"   target >= {TARGETS_ISSUE_13['default_over_tamsi_rtf_min']:g}")
+    return "\n".join(lines)
+
+
 def format_report(figures: dict) -> str:
     """The figures as the text the benchmark prints."""
     r, p, f, sw = figures["run"], figures["profile"], figures["fit"], figures["sweep"]
@@ -611,7 +667,8 @@ def format_report(figures: dict) -> str:
         "",
         f"real-time factor (Simulate, fresh process): {r['real_time_factor']:.2f}  "
         f"({r['simulated_s']:.1f} sim s in {r['loop_wall_s']:.2f} wall s; whole Simulate call "
-        f"{r['simulate_call_wall_s']:.2f} s)   target >= {t['real_time_factor_min']:g}",
+        f"{r['simulate_call_wall_s']:.2f} s, {r['simulate_call_cpu_s']:.2f} CPU s)   "
+        f"target >= {t['real_time_factor_min']:g}",
         f"full loop, bare AdvanceTo: {p['full_wall_s']:.2f} s "
         f"(RTF {p['full_bare_real_time_factor']:.2f})"
         f"   floor (C++ only): {p['floor_wall_s']:.2f} s (RTF {p['floor_real_time_factor']:.2f})",
@@ -640,6 +697,7 @@ def format_report(figures: dict) -> str:
         for cb, c in sorted(b["callbacks"].items(), key=lambda kv: -kv[1]["calls"]
                             * kv[1]["us_per_call"]):
             lines.append(f"{'':<20}{cb:<26}{c['calls']:>9}{c['us_per_call']:>10.1f}")
+    lines += ["", comparison_line(figures.get("configurations"))]
     met = figures["met"]
     verdict = {True: "met", False: "NOT met", None: "not measured"}
     lines += ["", "targets: " + ", ".join(f"{k} {verdict[v]}" for k, v in met.items())]
@@ -648,13 +706,16 @@ def format_report(figures: dict) -> str:
 
 def run_bench(
     *, quick: bool, scenario: str = DEFAULT_SCENARIO, fit_repeats: int = 5,
-    overrides: tuple[str, ...] = (), sweep: bool = True,
+    overrides: tuple[str, ...] = (), sweep: bool = True, compare: bool = True,
 ) -> dict:
     """All the figures of one benchmark run (see the module docstring).
 
     ``overrides`` (YAML snippets) apply to the timed scenario and the floor, not to the sweep,
-    which runs the scenarios as ``hexsep sweep`` does.
+    which runs the scenarios as ``hexsep sweep`` does. ``compare`` times the default plant
+    against :data:`TAMSI_REFERENCE` when this Drake has TAMSI and no overrides are given.
     """
+    from hexsep.drake_support import has_tamsi
+
     duration = QUICK_DURATION if quick else None
     sweep_names = SWEEP_SCENARIOS[:2] if quick else SWEEP_SCENARIOS
     sweep_duration = QUICK_SWEEP_DURATION if quick else SWEEP_DURATION
@@ -672,6 +733,11 @@ def run_bench(
         fit["synthetic"] = True
     sweep = measure_sweep(sweep_names, sweep_duration) if sweep else None
     wind_models = measure_wind_models(duration, repeats=1 if quick else 3)
+    configurations = None
+    if compare and not overrides and has_tamsi():
+        configurations = measure_configurations(
+            scenario, duration, {"default": (), "tamsi": TAMSI_REFERENCE},
+            repeats=1 if quick else 2)
     scenario_obj = _load(scenario, duration, overrides)
     figures = {
         "scenario": scenario,
@@ -689,7 +755,9 @@ def run_bench(
         "fit": fit,
         "sweep": sweep,
         "wind_models": wind_models,
+        "configurations": configurations,
         "targets": TARGETS,
+        "targets_issue_13": TARGETS_ISSUE_13,
     }
     figures["met"] = {
         "real_time_factor": run["real_time_factor"] >= TARGETS["real_time_factor_min"],
@@ -699,6 +767,12 @@ def run_bench(
         "peak_rss": run["peak_rss_mib"] < TARGETS["peak_rss_mib_max"],
         "airspeed_over_thesis": wind_models["airspeed_over_thesis"]
         <= TARGETS["airspeed_over_thesis_max"],
+        "default_over_tamsi_rtf": None if configurations is None
+        else configurations["default"]["real_time_factor"]
+        >= configurations["tamsi"]["real_time_factor"]
+        * TARGETS_ISSUE_13["default_over_tamsi_rtf_min"],
+        "full_over_floor_issue_13":
+            profile["full_over_floor"] <= TARGETS_ISSUE_13["full_over_floor_max"],
     }
     return figures
 
@@ -719,6 +793,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="scenario override for the timed run and the floor, e.g. "
                              "'{plant: {time_step: 0.001}}' (repeatable; not the sweep)")
     parser.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
+    parser.add_argument("--no-compare", action="store_true",
+                        help="skip the default-vs-TAMSI real-time factors")
     if argv and argv[0] == "--":  # `hexsep bench -- --quick` passes the separator through
         argv = argv[1:]
     args = parser.parse_args(argv)
@@ -731,7 +807,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     figures = run_bench(quick=args.quick, scenario=args.scenario, fit_repeats=args.fit_repeats,
-                        overrides=tuple(args.set), sweep=not args.no_sweep)
+                        overrides=tuple(args.set), sweep=not args.no_sweep,
+                        compare=not args.no_compare)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(figures, indent=2) + "\n")
     print(format_report(figures))

@@ -15,6 +15,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from hexsep.drake_support import validate_plant_config
 from hexsep.params import (
     AeroParams,
     ConfigError,
@@ -54,7 +55,7 @@ class TrajectoryParams:
 class ControllerParams:
     """Impedance controller on E (§2.1, SPEC §3.5); gains in W for translation, B for rotation."""
 
-    period: float = 0.002  # [s] discrete update period (500 Hz; README "Performance")
+    period: float = 0.0025  # [s] discrete update period, 400 Hz (docs/performance.md)
     stiffness_translation: list[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # [N/m]
     damping_translation: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # [N s/m]
     stiffness_rotation: list[float] = field(default_factory=lambda: [30.0, 30.0, 60.0])  # [N m/rad]
@@ -118,10 +119,12 @@ class Scenario:
     seed: int = 0  # seeds the wind noise and FastICA
     duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
     model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
-    # 2 ms with TAMSI: see README "Performance" for what this trades against 1 ms "lagged".
+    # 5 ms "lagged" (SAP), in every Drake 1.51..1.58; the controller, observer and rotors
+    # keep their own period (controller.period, 2.5 ms). docs/performance.md: what this
+    # trades against the former 2 ms TAMSI.
     plant: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
-            time_step=0.002, discrete_contact_approximation="tamsi"
+            time_step=0.005, discrete_contact_approximation="lagged"
         )
     )
     hexarotor: HexarotorParams = field(default_factory=HexarotorParams)
@@ -224,8 +227,7 @@ def ValidateScenario(s: Scenario) -> None:
     validate_aero(s.aero)
     if not (math.isfinite(s.duration) and s.duration >= 0):
         raise ConfigError(f"duration must be > 0 [s] (0 = whole trajectory), got {s.duration}")
-    if not (math.isfinite(s.plant.time_step) and s.plant.time_step > 0):
-        raise ConfigError(f"plant.time_step must be > 0 [s], got {s.plant.time_step}")
+    validate_plant_config(s.plant)  # time step; contact approximation this Drake has
     if s.model_tilt_deg and not 0.0 < s.model_tilt_deg < 90.0:
         raise ConfigError(f"model_tilt_deg must lie in (0, 90) deg, got {s.model_tilt_deg}")
     for label, tilt in [("hexarotor.tilt_deg", None), ("model_tilt_deg", s.controller_tilt_deg)]:
