@@ -26,6 +26,11 @@ def ci_tree(tmp_path):
     (stubs / "apt-get").write_text("#!/bin/sh\necho 'E: no network' >&2\nexit 100\n")
     (stubs / "python3").write_text(f"#!/bin/sh\necho \"$@\" >> {tmp_path / 'python_calls'}\n"
                                    "exit 1\n")
+    # The interpreters .ci/run looks for (python3.11, python3.12, pyenv's) fail, so it falls
+    # back on the stub python3 for 3.11 and skips 3.12.
+    for name in ("python3.11", "python3.12"):
+        (stubs / name).write_text("#!/bin/sh\nexit 1\n")
+    (stubs / "pyenv").write_text(f"#!/bin/sh\necho {tmp_path / 'no-pyenv'}\n")
     for stub in stubs.iterdir():
         stub.chmod(0o755)
     return tmp_path

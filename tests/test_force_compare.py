@@ -101,3 +101,13 @@ def test_end_to_end_runs_in_parallel_and_reuses_by_hash(tmp_path):
     run_force_comparison(["no_disturbance"], tmp_path, on_record=lambda r: statuses.append(
         r["status"]), **kwargs)
     assert statuses == ["skipped"] * 4
+
+
+def test_cli_closed_loop_refuses_an_unknown_scenario(tmp_path, capsys):
+    from hexsep.cli import main
+
+    code = main(["compare", "--closed-loop", "--scenarios", "nope", "--out", str(tmp_path / "o"),
+                 "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "unknown scenario(s) nope" in err
+    assert not (tmp_path / "o").exists()

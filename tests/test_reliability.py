@@ -78,7 +78,7 @@ def one_error_line(capsys) -> str:
     ("{separation: {scheduled_time: -.inf}}", ["separation.scheduled_time", "-inf"]),
     # a plant configuration the installed Drake does not accept
     ("{plant: {discrete_contact_approximation: bogus}}",
-     ["plant.discrete_contact_approximation", "'bogus'", "allowed:", "lagged"]),
+     ["plant.discrete_contact_approximation", "'bogus'", "allowed here:", "lagged"]),
     ("{plant: {contact_model: springs}}", ["plant.contact_model", "'springs'", "hydroelastic"]),
     # infeasible or inconsistent values
     ("{hexarotor: {rotor_speed_max: 500.0}}",
@@ -88,7 +88,7 @@ def one_error_line(capsys) -> str:
                                                f"< {HOVER_SPEED:.1f}"]),
     ("{wall: {position_y: 0.3}}", ["wall.position_y", "0.3", "inside the wall", "> 0.5 m"]),
     ("{controller: {period: 0.003}}",
-     ["controller.period", "0.003", "plant.time_step 0.002", "whole multiple"]),
+     ["controller.period", "0.003", "plant.time_step 0.005", "whole multiple"]),
     ("{seed: -1}", ["seed", "-1", "[0, 4294967295]"]),
     ("{seed: 4294967296}", ["seed", "4294967296", "[0, 4294967295]"]),
     ("{wall: {stiffness: 200.0}}",
@@ -163,10 +163,13 @@ def test_seed_limits_are_numpys():
 
 
 def test_period_must_be_whole_plant_steps():
-    ok = LoadScenario("wind_45", overrides=["{controller: {period: 0.006}}"])  # 3 steps
-    assert ok.controller.period == 0.006
+    """Commensurate clocks: k plant steps per update, or k updates per plant step (5 ms plant)."""
+    for good in [0.01, 0.015, 0.0025, 0.005 / 3]:
+        scenario = LoadScenario("wind_45", overrides=[f"{{controller: {{period: {good!r}}}}}"])
+        assert scenario.controller.period == good
     LoadScenario("wind_45", overrides=["{plant: {time_step: 0.001}, controller: {period: 0.002}}"])
-    for bad in ["{controller: {period: 0.001}}", "{controller: {period: 0.005}}"]:
+    for bad in ["{controller: {period: 0.003}}", "{controller: {period: 0.004}}",
+                "{controller: {period: 0.0075}}"]:
         with pytest.raises(ConfigError, match="controller.period"):
             LoadScenario("wind_45", overrides=[bad])
 
@@ -186,7 +189,8 @@ def test_supported_approximations_are_those_drake_applies():
         config = MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation=name)
         ApplyMultibodyPlantConfig(config, MultibodyPlant(0.002))
         override = f"{{plant: {{discrete_contact_approximation: {name}}}}}"
-        assert LoadScenario("wind_45", overrides=[override]).plant.time_step == 0.002
+        loaded = LoadScenario("wind_45", overrides=[override]).plant
+        assert loaded.discrete_contact_approximation == name
     with pytest.raises(RuntimeError):  # ... and refuses the name hexsep refuses
         ApplyMultibodyPlantConfig(
             MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="bogus"),

@@ -239,6 +239,37 @@ def _add_compare(sub) -> None:
     p.add_argument("--force", action="store_true", help="rerun runs already done")
     p.add_argument("--duration", type=float, help="simulated seconds of every run")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--closed-loop", action="store_true",
+                   help="force control instead: feedback source x feed-forward x scenario, "
+                        "push-force errors (docs/force_control.md; default out "
+                        "results/force_compare)")
+
+
+def _compare_closed_loop(args) -> int:
+    from tqdm import tqdm
+
+    from hexsep.force_compare import DEFAULT_METHODS, run_force_comparison
+    from hexsep.sweep import describe
+
+    out = args.out if args.out != Path("results") / "compare" else (
+        Path("results") / "force_compare")
+    with tqdm(unit="run", disable=args.quiet) as bar:
+        def finished(record):
+            bar.write(describe(record))
+            bar.update()
+
+        result = run_force_comparison(
+            args.scenarios, out, seeds=args.seeds, methods=args.methods or list(DEFAULT_METHODS),
+            jobs=args.jobs, executor=args.executor, scheduler=args.scheduler, force=args.force,
+            duration=args.duration, on_record=finished)
+    for t in result["targets"]:
+        print(f"{t['scenario']}: best separated {t['best_separated']} {t['best']:.3f} N, "
+              f"truth {t['truth']:.3f} N, raw {t['raw']:.3f} N: "
+              f"{'met' if t['met'] else 'not met'}")
+    if result["missing"]:
+        print(f"not yet available: {', '.join(result['missing'])}")
+    print(f"wrote {out / 'REPORT.md'} and force_compare.json")
+    return 1 if result["failures"] else 0
 
 
 def _compare(args) -> int:
@@ -248,6 +279,8 @@ def _compare(args) -> int:
 
     if args.scheduler and args.executor != "dask":
         raise ConfigError("--scheduler needs --executor dask")
+    if args.closed_loop:
+        return _compare_closed_loop(args)
     scenarios = args.scenarios or DEFAULT_SCENARIOS
     with tqdm(unit="run", disable=args.quiet) as bar:
         def finished(record):

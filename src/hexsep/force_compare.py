@@ -29,6 +29,9 @@ AIRSPEED_SCENARIOS = ("gust_45", "turbulence_light", "turbulence_moderate", "tur
 
 SOURCES = ("none", "raw", "separated", "truth")
 
+DEFAULT_METHODS = ("thesis", "hover_baseline", "wrench6")
+"""Separation methods fed back by ``hexsep compare --closed-loop`` unless --methods says."""
+
 
 @dataclass(frozen=True)
 class Variant:

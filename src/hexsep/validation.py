@@ -241,15 +241,24 @@ def check_tip_outside_wall(hexarotor, wall) -> None:
 
 
 def check_whole_steps(period: float, time_step: float) -> None:
-    """Raises ConfigError unless the controller period is a whole number of plant steps."""
+    """Raises ConfigError unless the controller period and the plant step are commensurate.
+
+    Either the period is a whole number of plant steps (k >= 1 plant steps per update), or the
+    plant step a whole number of periods (the default: two 2.5 ms updates per 5 ms plant step,
+    docs/performance.md); anything else drifts the two clocks against each other.
+    """
+    def whole(ratio: float) -> bool:
+        steps = round(ratio)
+        return steps >= 1 and abs(ratio - steps) <= 1e-9 * max(ratio, 1.0)
+
+    if whole(period / time_step) or whole(time_step / period):
+        return
     ratio = period / time_step
-    steps = round(ratio)
-    if steps < 1 or abs(ratio - steps) > 1e-9 * max(ratio, 1.0):
-        nearest = max(steps, 1) * time_step
-        raise ConfigError(
-            f"controller.period {period:g} s is not a whole multiple of plant.time_step "
-            f"{time_step:g} s ({ratio:.4g} steps); allowed: k * {time_step:g} s for an integer "
-            f"k >= 1, e.g. {nearest:g} s")
+    nearest = max(round(ratio), 1) * time_step
+    raise ConfigError(
+        f"controller.period {period:g} s is not a whole multiple of plant.time_step "
+        f"{time_step:g} s ({ratio:.4g} steps) nor a whole fraction of it; allowed: k * "
+        f"{time_step:g} s or {time_step:g} s / k for an integer k >= 1, e.g. {nearest:g} s")
 
 
 def check_seed(seed: int) -> None:
