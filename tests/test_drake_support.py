@@ -22,7 +22,8 @@ from hexsep.params import ConfigError, WallParams
 from hexsep.scenario import LoadScenario, Scenario
 from hexsep.systems.rotors import rotor_step
 
-TAMSI = "{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}}"
+TAMSI = ("{plant: {time_step: 0.002, discrete_contact_approximation: tamsi}, "
+         "controller: {period: 0.002}}")
 
 
 def _builds(name: str) -> bool:

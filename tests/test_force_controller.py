@@ -199,11 +199,13 @@ def test_step_response_with_truth_feedback_has_the_designed_bandwidth(step_run):
     """The push follows the designed discrete first-order loop, 7 - 2 (1 - omega T)^k.
 
     The design assumes a static plant (F = K_eff shift); the motors' first-order lag
-    (motor_time_constant, 20 ms) delays it, so the model is shifted by that lag. Tolerance
-    0.05 N, 2.5 % of the step: what is left is the contact's 30 rad/s mode.
+    (motor_time_constant, 20 ms) and the discrete plant's zero-order hold (half a plant step
+    on average) delay it, so the model is shifted by that lag. Tolerance 0.05 N, 2.5 % of the
+    step: what is left is the contact's 30 rad/s mode.
     """
     t, push, F_d = _push_series(step_run)
-    lag = step_run.scenario.hexarotor.motor_time_constant
+    s = step_run.scenario
+    lag = s.hexarotor.motor_time_constant + 0.5 * s.plant.time_step
     after = (t >= 27.0) & (t <= 31.0)
     tau = t[after] - 27.0 - lag
     expected = 7.0 - 2.0 * np.where(tau >= 0, (1 - 2.0 * 0.01) ** (tau / 0.01), 1.0)
