@@ -37,8 +37,9 @@ THESIS_SCENARIOS = ["no_disturbance", "wind_0", "wind_15", "wind_30", "wind_45",
                     "tether_wind_model_error"]
 """The reproduction scenarios (scenarios/*.yaml of the thesis study)."""
 
-AIRSPEED_SCENARIOS = ["wind_shift", "gust_45", "turbulence_moderate"]
-"""Airspeed-wind scenarios (another issue adds them); "not yet available" until they exist."""
+AIRSPEED_SCENARIOS = ["wind_shift", "gust_45", "turbulence_moderate", "turbulence_light",
+                      "turbulence_severe", "wind_ramp"]
+"""Airspeed-wind scenarios (scenarios/*.yaml with ``wind.model: airspeed``)."""
 
 DEFAULT_SCENARIOS = [*THESIS_SCENARIOS, *AIRSPEED_SCENARIOS]
 """The benchmark's scenario set: a list to extend as scenarios are added."""

@@ -49,6 +49,7 @@ from hexsep.separation.windowed import WindowedEstimator, WindowedSeparator
 from hexsep.separation.wrench6 import Wrench6Estimator  # isort: skip
 from hexsep.separation.nonlinear_ica import NonlinearICAEstimator  # isort: skip
 from hexsep.separation.online_ica import OnlineICAEstimator  # isort: skip
+from hexsep.separation.lever_arm import LeverArmEstimator  # isort: skip
 
 __all__ = [
     "ESTIMATORS",
@@ -65,6 +66,7 @@ __all__ = [
     "Wrench6Estimator",
     "NonlinearICAEstimator",
     "OnlineICAEstimator",
+    "LeverArmEstimator",
     "advance",
     "initial_stream_state",
     "make_estimator",
