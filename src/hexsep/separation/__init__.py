@@ -50,6 +50,8 @@ from hexsep.separation.wrench6 import Wrench6Estimator  # isort: skip
 from hexsep.separation.nonlinear_ica import NonlinearICAEstimator  # isort: skip
 from hexsep.separation.online_ica import OnlineICAEstimator  # isort: skip
 from hexsep.separation.lever_arm import LeverArmEstimator  # isort: skip
+from hexsep.separation.filter_bank import FilterBankEstimator  # isort: skip
+from hexsep.separation.kalman import KalmanEstimator  # isort: skip
 
 __all__ = [
     "ESTIMATORS",
@@ -67,6 +69,8 @@ __all__ = [
     "NonlinearICAEstimator",
     "OnlineICAEstimator",
     "LeverArmEstimator",
+    "FilterBankEstimator",
+    "KalmanEstimator",
     "advance",
     "initial_stream_state",
     "make_estimator",
