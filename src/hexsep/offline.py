@@ -58,13 +58,13 @@ def replay(series: dict, method: str, *, seed: int, config: PhaseConfig) -> Repl
     state = initial_separator_state(estimator)
     t = np.asarray(series["t"], dtype=float)
     n = len(t)
-    wrench = np.hstack([np.asarray(series["tau_obse"], dtype=float),
-                        np.asarray(series["F_obse"], dtype=float)])
-    rotor_speeds = np.asarray(series["rotor_speeds"], dtype=float)
-    missing = [k for k in ("q_WB", "w_B", "v_B") if k not in series]
+    missing = [k for k in ("tau_obse", "q_WB", "w_B", "v_B") if k not in series]
     if missing:
         raise SeparationError(f"the log has no {', '.join(missing)} columns (written before "
                               "they were logged): rerun the scenario")
+    wrench = np.hstack([np.asarray(series["tau_obse"], dtype=float),
+                        np.asarray(series["F_obse"], dtype=float)])
+    rotor_speeds = np.asarray(series["rotor_speeds"], dtype=float)
     q_WB, w_B, v_B = (np.asarray(series[k], dtype=float) for k in ("q_WB", "w_B", "v_B"))
     power = series.get("rotor_power")
     F_inte_hat, F_aero_hat, phase = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)

@@ -1,0 +1,206 @@
+"""``lever_arm``, ``filter_bank``, ``kalman`` (issue 11) on hand-made wrenches, known answers."""
+
+import numpy as np
+import pytest
+from mixtures import run_records
+from scipy.stats import chi2
+
+from hexsep.offline import replay
+from hexsep.separation import SeparationError, make_estimator
+from hexsep.separation.kalman import kalman_step
+from hexsep.separation.phases import CALIBRATION, HOVER, INTERACTION, PhaseConfig
+from hexsep.separation.physics import NOMINAL_P_BCP, NOMINAL_P_BE, lever_arm_gain, skew
+from hexsep.separation.stream import make_record
+
+T_S = 0.05
+
+
+def wrench_records(contact, wind, p_E=NOMINAL_P_BE, p_A=NOMINAL_P_BCP, n_prio=300, n_cali=100,
+                   torque_noise=0.005, seed=0):
+    """Records of F = contact + wind, tau = p_E x contact + p_A x wind + noise, (n, 3) each;
+    the first n_prio samples are hover, the next n_cali calibration, the rest interaction."""
+    rng = np.random.default_rng(seed)
+    n = len(contact)
+    F = contact + wind
+    tau = np.cross(p_E, contact) + np.cross(p_A, wind) + torque_noise * rng.standard_normal((n, 3))
+    phases = [HOVER] * n_prio + [CALIBRATION] * n_cali + [INTERACTION] * (n - n_prio - n_cali)
+    return [make_record(k * T_S, phases[k], np.r_[tau[k], F[k]], np.full(6, 760.0),
+                        np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3)) for k in range(n)]
+
+
+def gusty_wind(n, seed=1, mean=(1.5, 0.4, -0.2), std=(0.3, 0.3, 0.15)):
+    """A mean wind force plus independent Gaussian fluctuations per axis [N]."""
+    rng = np.random.default_rng(seed)
+    return np.asarray(mean) + np.asarray(std) * rng.standard_normal((n, 3))
+
+
+def push(n, start):
+    """A contact force [N]: normal 3 N into the wall (+y) with a square step, and friction-like
+    x and z parts that slide sinusoidally; zero before ``start``."""
+    t = np.arange(n) * T_S
+    c = np.column_stack([0.8 * np.sin(2 * np.pi * 0.3 * t), 3.0 + np.sign(np.sin(0.7 * t)),
+                         0.5 * np.cos(2 * np.pi * 0.2 * t)])
+    c[:start] = 0.0
+    return c
+
+
+N, START = 1000, 300
+ACROSS = [0, 2]  # across r = p_BE - p_BCp = 0.4 m along y: the observable components
+
+
+def rms(e):
+    return np.sqrt(np.mean(e**2, axis=0))
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "kalman"])
+def test_a_pure_contact_is_recovered(method):
+    wind = gusty_wind(N, std=(0.02, 0.02, 0.02))  # nearly still air, a constant mean
+    contact = push(N, START)
+    _, inte, aero = run_records(method, wrench_records(contact, wind))
+    inter = slice(START + 100, N)
+    err = rms(inte[inter] - contact[inter])
+    assert np.all(err < 0.03), err
+    np.testing.assert_allclose(aero[inter].mean(axis=0), wind.mean(axis=0), atol=0.03)
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "kalman"])
+def test_pure_wind_gives_no_contact_across_the_rod_and_the_hover_baseline_along_it(method):
+    wind = gusty_wind(N)
+    records = wrench_records(np.zeros((N, 3)), wind)
+    _, inte, _ = run_records(method, records)
+    inter = slice(START + 100, N)
+    # Across r the torque says "no contact": a small fraction of the wind's fluctuation.
+    assert np.all(rms(inte[inter][:, ACROSS]) < 0.1 * np.array([0.3, 0.15])), rms(inte[inter])
+    # Along r (y) nothing is observable: lever_arm gives the deviation from the hover mean;
+    # kalman's detector ends the contact (the estimate stays small), so it gives 0 there.
+    baseline = wind[inter, 1] - wind[:START, 1].mean()
+    if method == "lever_arm":
+        assert rms(inte[inter, 1] - baseline) < 0.1 * 0.3
+    else:
+        assert rms(inte[inter, 1]) < rms(baseline)
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "kalman"])
+def test_contact_and_wind_beat_the_hover_baseline_across_the_rod(method):
+    wind, contact = gusty_wind(N), push(N, START)
+    records = wrench_records(contact, wind)
+    _, inte, _ = run_records(method, records)
+    _, base, _ = run_records("hover_baseline", records)
+    inter = slice(START + 100, N)
+    err, err_base = rms(inte[inter] - contact[inter]), rms(base[inter] - contact[inter])
+    assert np.all(err[ACROSS] < 0.1 * err_base[ACROSS]), (err, err_base)
+    assert err[1] < 1.05 * err_base[1]  # the normal: the hover baseline's, no worse
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "kalman"])
+def test_a_contact_point_and_centre_of_pressure_off_by_3_cm_degrade_gracefully(method):
+    wind, contact = gusty_wind(N), push(N, START)
+    off = np.array([0.03, 0.0, -0.03])
+    records = wrench_records(contact, wind, p_E=NOMINAL_P_BE + off,
+                             p_A=NOMINAL_P_BCP + np.array([0.03, 0.03, 0.03]))
+    _, inte, _ = run_records(method, records)
+    _, base, _ = run_records("hover_baseline", records)
+    inter = slice(START + 100, N)
+    err, err_base = rms(inte[inter] - contact[inter]), rms(base[inter] - contact[inter])
+    # The tip's offset turns the normal push into a torque the model reads as friction:
+    # |off_x| / |r| = 0.03 / 0.4 of it (by hand: off x (0, F_n, 0) = F_n (0.03, 0, 0.03));
+    # the hover fit absorbs the centre of pressure's offset.
+    bound = 0.03 / 0.4 * np.sqrt(np.mean(contact[inter, 1] ** 2))
+    assert np.all(err[ACROSS] < 1.1 * bound + 0.05), (err, bound)
+    assert err[1] < 1.05 * err_base[1]
+    # The centre of pressure off alone: still far better than the hover baseline.
+    records = wrench_records(contact, wind, p_A=NOMINAL_P_BCP + np.array([0.03, 0.03, 0.03]))
+    _, inte, _ = run_records(method, records)
+    err = rms(inte[inter] - contact[inter])
+    assert np.all(err[ACROSS] < 0.2 * err_base[ACROSS]), (err, err_base)
+
+
+def test_lever_arm_gain_inverts_the_lever_arm_relation_across_the_rod():
+    """By hand: with no torque noise the MAP is exact across r = p_E - p_A."""
+    p_E, p_A = np.array([0.0, 0.5, 0.0]), np.array([0.0, 0.1, 0.0])
+    L = lever_arm_gain(p_E, p_A, np.eye(3), 1e-12 * np.eye(3))
+    F_c, dF_a = np.array([0.7, 2.0, -0.4]), np.array([0.3, 0.0, 0.2])
+    d = np.r_[np.cross(p_E, F_c) + np.cross(p_A, dF_a), F_c + dF_a]
+    # F_cx = (-tau_z - 0.1 F_x) / 0.4 and F_cz = (tau_x - 0.1 F_z) / 0.4 (notes §1).
+    tau, F = d[:3], d[3:]
+    np.testing.assert_allclose((L @ d)[[0, 2]],
+                               [(-tau[2] - 0.1 * F[0]) / 0.4, (tau[0] - 0.1 * F[2]) / 0.4],
+                               atol=1e-9)
+    assert (L @ d)[1] == pytest.approx(F[1])  # along r: all of dF_y (air at its hover mean)
+
+
+def test_filter_bank_holds_the_air_in_contact_and_follows_it_when_free():
+    n, stop = 800, 600
+    wind = np.tile([1.0, 0.5, 0.0], (n, 1)) + 0.01 * np.random.default_rng(3).standard_normal(
+        (n, 3))
+    wind[650:] += [0.3, 0.0, 0.0]  # the air changes after the contact
+    contact = np.zeros((n, 3))
+    contact[300:stop, 1] = 3.0
+    _, inte, _ = run_records("filter_bank", wrench_records(contact, wind))
+    hover_lp = wind[:300].mean(axis=0)
+    np.testing.assert_allclose(inte[400:stop], (contact + wind)[400:stop] - hover_lp, atol=0.05)
+    # Free after 10 quiet samples: zero interaction from then on.
+    assert np.all(inte[stop + 10:] == 0.0)
+    assert np.all(inte[stop:stop + 9, 1] < 0.1)
+
+
+def test_kalman_nis_is_within_its_chi_square_band_on_a_matched_model():
+    rng = np.random.default_rng(7)
+    n, phi = 4000, 0.9
+    Sigma = np.diag([0.09, 0.09, 0.02])
+    H = np.block([[skew([0, 0.1, 0]), skew([0, 0.5, 0])], [np.eye(3), np.eye(3)]])
+    R = np.diag([1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4])
+    A = np.eye(6)
+    A[:3, :3] *= phi
+    Q = np.zeros((6, 6))
+    Q[:3, :3] = (1 - phi**2) * Sigma
+    Q[3:, 3:] = 0.04 * np.eye(3)
+    x_true = np.zeros(6)
+    x, P = np.zeros(6), np.diag([0.09, 0.09, 0.02, 1.0, 1.0, 1.0])
+    x_true = rng.multivariate_normal(x, P)
+    nis = []
+    for _ in range(n):
+        x_true = A @ x_true + rng.multivariate_normal(np.zeros(6), Q)
+        z = H @ x_true + rng.multivariate_normal(np.zeros(6), R)
+        x, P, value, _ = kalman_step(x, P, z, A, Q, H, R)
+        nis.append(value)
+    lo, hi = chi2.ppf([0.005, 0.995], 6 * n) / n
+    assert lo < np.mean(nis) < hi, (lo, np.mean(nis), hi)
+
+
+def test_kalman_reports_its_nis_and_the_air_memory():
+    records = wrench_records(push(N, START), gusty_wind(N))
+    state, _, _ = run_records("kalman", records)
+    d = state.method.fit.to_dict()
+    assert d["samples"] == N - START - 100 and 0.0 <= d["phi"] < 0.2  # white air: no memory
+    assert 0.5 * 6 < d["mean_nis"] < 2.0 * 6, d["mean_nis"]
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "kalman"])
+def test_an_unknown_contact_point_is_a_named_error(method):
+    with pytest.raises(ValueError, match=r"p_BE \(the contact point\) must be 3 finite"):
+        make_estimator(method, p_BE=[0.0, np.nan, 0.0])
+    with pytest.raises(ValueError, match=r"p_BCp \(the centre of pressure\)"):
+        make_estimator(method, p_BCp=None)
+
+
+@pytest.mark.parametrize("method", ["lever_arm", "filter_bank", "kalman"])
+def test_a_missing_torque_is_recorded_and_passed_through(method):
+    records = wrench_records(push(N, START), gusty_wind(N))
+    r = records[500]
+    records[500] = type(r)(**{**r.__dict__, "tau": None})
+    state, inte, aero = run_records(method, records)
+    assert state.bad_samples == 1 and "missing tau" in state.events[0]
+    np.testing.assert_array_equal(inte[500], r.F)
+    assert np.all(aero[500] == 0) and state.failures == 0
+
+
+def test_a_log_without_the_torque_is_a_named_error_offline():
+    records = wrench_records(push(60, 30), gusty_wind(60))
+    series = {"t": [r.t for r in records], "F_obse": [r.F for r in records],
+              "rotor_speeds": [r.rotor_speeds for r in records],
+              "q_WB": [r.q_WB for r in records], "w_B": [r.w_B for r in records],
+              "v_B": [r.v_B for r in records]}
+    with pytest.raises(SeparationError, match="tau_obse"):
+        replay(series, "lever_arm", seed=0, config=PhaseConfig(hover_start=0.0,
+                                                               calibration_samples=10))
