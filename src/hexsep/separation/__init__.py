@@ -52,6 +52,7 @@ from hexsep.separation.online_ica import OnlineICAEstimator  # isort: skip
 from hexsep.separation.lever_arm import LeverArmEstimator  # isort: skip
 from hexsep.separation.filter_bank import FilterBankEstimator  # isort: skip
 from hexsep.separation.kalman import KalmanEstimator  # isort: skip
+from hexsep.separation.aero_model import AeroModelEstimator  # isort: skip
 
 __all__ = [
     "ESTIMATORS",
@@ -71,6 +72,7 @@ __all__ = [
     "LeverArmEstimator",
     "FilterBankEstimator",
     "KalmanEstimator",
+    "AeroModelEstimator",
     "advance",
     "initial_stream_state",
     "make_estimator",

@@ -67,8 +67,13 @@ class HoverFigures:
     tau0, F0 : (3,) hover means of the observed torque [N m] and force [N] in B.
     p_BA : (3,) aerodynamic point of action [m]: the nominal centre of pressure refined by a
         ridge fit of dtau = p_BA x dF over the hover window (prior std POINT_PRIOR_STD).
-    Sigma_F : (3, 3) covariance of the hover force deviations dF [N^2]: the aerodynamic
-        force's fluctuation (plus the observer's force noise), floored.
+    Sigma_F : (3, 3) diagonal covariance of the hover force deviations dF [N^2]: the
+        aerodynamic force's fluctuation (plus the observer's force noise) per axis, floored.
+        Diagonal on purpose: the hover correlations between axes (eq. 4.4's wind is one scalar
+        along one direction) do not carry into the contact, where the observer's response to
+        the contact adds force errors of its own (wind_45 seed 0: the x-y correlation of
+        F_obse - F_inte_filt is +0.98 in hover, -0.38 in contact); with the full covariance
+        lever_arm's normal-axis error was 0.150 N against 0.054 N for hover_baseline.
     R_tau : (3, 3) diagonal covariance of the hover torque residual dtau - p_BA x dF
         [N^2 m^2]: what the aerodynamic model of the torque does not explain, floored.
     samples : hover samples used.
@@ -127,7 +132,7 @@ def hover_figures(prio: NDArray[np.float64], p_nominal: NDArray[np.float64] = NO
     p_BA = aero_point_fit(dtau, dF, p_nominal, prior_std, torque_var)
     residual = dtau - np.cross(p_BA, dF)
     R_tau = np.diag(np.maximum(np.mean(residual**2, axis=0), TORQUE_FLOOR**2))
-    Sigma_F = cov + FORCE_FLOOR**2 * np.eye(3)
+    Sigma_F = np.diag(np.diag(cov)) + FORCE_FLOOR**2 * np.eye(3)
     return HoverFigures(tau0, F0, p_BA, Sigma_F, R_tau, len(prio))
 
 

@@ -1,0 +1,168 @@
+"""``aero_model``: the wind from the rotor power telemetry, then the drag model (issue 11, item 2).
+
+s-CAFE's power method (Tomić et al.; notes §1) on hexsep's six tilted rotors, whose axes n_i
+sample the inflow in six directions. For a wind v_w (W, m/s), rotor i at hub P_i sees
+v_i = R_WB^T v_w - v_B + p_BPi x w_B (B) and, by momentum theory with the nominal parameters,
+
+    v_z = n_i . v_i,  v_xy = |v_i - v_z n_i|,  T_i = k_f w_i^2 + k_z |w_i| v_z,
+    v_h = sqrt(T_i / (2 rho A)),  v_ind^2 (v_xy^2 + (v_ind - v_z)^2) = v_h^4,
+    P_i(v_w) = T_i (v_ind - v_z) + k_p |w_i|^3         (:func:`power_sensor.rotor_power`).
+
+The six measured P_i give a nonlinear least-squares problem for the 3-D v_w; it is solved
+recursively: one Gauss-Newton step per sample with a random-walk prior on v_w (an extended
+Kalman filter: R = sigma_P^2 I, sigma_P the nominal telemetry noise 0.5 W; Q = q I with
+q = (WIND_STEP)^2 per sample; a numerical 6x3 Jacobian). The aerodynamic wrench then follows
+from the nominal drag model (:func:`aerodynamics.aerodynamic_wrench`: body drag at the
+centre of pressure, rotor H-forces), and
+
+    F_inte_hat = F_obse - F_a,model(v_w_hat) - b,   b = mean over hover of (F_obse - F_a,model),
+
+b the part of the hover disturbance the air model does not explain (eq. 4.4's force wind,
+model error). The **unobservable direction** is closed by the power: the wind, hence the
+drag along the wall normal, is estimated from the telemetry, not from the wrench.
+
+The model is the controller's: the nominal ``HexarotorParams`` (tilt 45 deg, k_f, k_m, arm)
+and ``AeroParams`` (drag areas, centre of pressure, k_d, k_z, disc radius). The wind estimate
+is in the state (``fit.v_w``, ``describe``); scripts/aero_model_wind.py reports its error.
+Assumes: the wind uniform over the airframe, the nominal momentum-theory power, telemetry
+noise white at T_s. Source: s-CAFE's power method; rec. 1 of the thesis (§6.4).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexsep.allocation import rotor_axes, rotor_positions
+from hexsep.kinematics import rotation_from_quaternion
+from hexsep.params import AeroParams, HexarotorParams
+from hexsep.separation.calibration_fit import CalibrationFitEstimator
+from hexsep.separation.physics import HoverFigures, hover_figures
+from hexsep.separation.stream import SampleRecord, register_estimator
+from hexsep.systems.aerodynamics import aerodynamic_wrench, make_aero_model
+from hexsep.systems.power_sensor import profile_power_coefficient, rotor_power
+
+WIND_STEP = 0.02
+"""[m/s] standard deviation of the wind's change per sample in the filter (random walk):
+0.4 m/s over a second, the gusts of the airspeed scenarios build up over 1.5 s."""
+
+WIND_PRIOR_STD = 3.0
+"""[m/s] the initial wind's standard deviation per axis (nothing known)."""
+
+JACOBIAN_STEP = 1e-3
+"""[m/s] finite-difference step of the power Jacobian."""
+
+# Column layout of one window sample: power 6, speeds 6, q 4, w 3, v 3, tau 3, F 3 (F last, as
+# the separator's F_prio view takes the last three columns).
+_POWER, _SPEEDS, _Q, _W, _V, _TAU, _F = (slice(0, 6), slice(6, 12), slice(12, 16),
+                                         slice(16, 19), slice(19, 22), slice(22, 25),
+                                         slice(25, 28))
+
+
+@dataclass(frozen=True, eq=False)
+class AeroModelFit:
+    """The wind filter's state and the hover offset b."""
+
+    hover: HoverFigures
+    v_w: NDArray[np.float64]  # (3,) wind estimate in W [m/s]
+    P: NDArray[np.float64]  # (3, 3) its covariance
+    b: NDArray[np.float64]  # (3,) hover offset [N] in B
+    samples: int = 0
+
+    def to_dict(self) -> dict:
+        return {**self.hover.to_dict(), "v_w": self.v_w.tolist(),
+                "v_w_std": np.sqrt(np.diag(self.P)).tolist(), "b": self.b.tolist(),
+                "samples": self.samples}
+
+
+class PowerModel:
+    """The nominal rotors' power P(v_w) for one sample's attitude, velocities and speeds."""
+
+    def __init__(self, hexarotor: HexarotorParams, aero: AeroParams) -> None:
+        self.positions = rotor_positions(hexarotor.arm_length)
+        self.axes = rotor_axes(math.radians(hexarotor.tilt_deg))
+        self.kwargs = dict(
+            thrust_ratio=hexarotor.thrust_ratio, k_z=aero.rotor_inflow_drag,
+            air_density=aero.air_density, rotor_radius=aero.rotor_radius,
+            k_p=profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
+                                          aero.air_density, aero.rotor_radius))
+
+    def powers(self, v_rel_B, w_B, speeds) -> NDArray[np.float64]:
+        hubs = v_rel_B + np.cross(self.positions, w_B)
+        return np.array([rotor_power(s, v, n, **self.kwargs)
+                         for s, v, n in zip(speeds, hubs, self.axes, strict=True)])
+
+
+@register_estimator("aero_model")
+class AeroModelEstimator(CalibrationFitEstimator):
+    """Wind from rotor power (EKF over the 3-D wind), drag model subtracted."""
+
+    channels = "all"
+    reads = ("F", "tau", "rotor_speeds", "q_WB", "w_B", "v_B", "rotor_power")
+
+    def __init__(self, *, seed: int = 0, hexarotor: HexarotorParams | None = None,
+                 aero: AeroParams | None = None, power_noise: float | None = None) -> None:
+        super().__init__(seed=seed)
+        self.hexarotor = hexarotor or HexarotorParams()
+        self.aero = aero or AeroParams()
+        self.power_model = PowerModel(self.hexarotor, self.aero)
+        self.drag_model = make_aero_model(self.aero, self.hexarotor)
+        sigma = self.aero.power_noise if power_noise is None else power_noise
+        if not (np.isfinite(sigma) and sigma > 0):
+            raise ValueError(f"aero_model power_noise must be a positive number [W], "
+                             f"got {power_noise!r}")
+        self.R = float(sigma) ** 2 * np.eye(6)
+
+    def window_sample(self, record: SampleRecord) -> NDArray[np.float64]:
+        return np.concatenate([record.rotor_power, record.rotor_speeds, record.q_WB,
+                               record.w_B, record.v_B, record.tau, record.F])
+
+    def wind_step(self, v_w, P, sample):
+        """(v_w, P) after one EKF step on the sample's six powers."""
+        R_WB = rotation_from_quaternion(sample[_Q])
+        v_B, w_B, speeds = sample[_V], sample[_W], sample[_SPEEDS]
+        P = P + WIND_STEP**2 * np.eye(3)
+        base = self.power_model.powers(R_WB.T @ v_w - v_B, w_B, speeds)
+        J = np.empty((6, 3))
+        for j in range(3):
+            dv = np.zeros(3)
+            dv[j] = JACOBIAN_STEP
+            J[:, j] = (self.power_model.powers(R_WB.T @ (v_w + dv) - v_B, w_B, speeds)
+                       - base) / JACOBIAN_STEP
+        S = J @ P @ J.T + self.R
+        K = np.linalg.solve(S, J @ P).T
+        v_w = v_w + K @ (sample[_POWER] - base)
+        I_KJ = np.eye(3) - K @ J
+        return v_w, I_KJ @ P @ I_KJ.T + K @ self.R @ K.T
+
+    def model_force(self, v_w, sample) -> NDArray[np.float64]:
+        """F_a,model [N] in B of the wind v_w (W) for the sample's state."""
+        R_WB = rotation_from_quaternion(sample[_Q])
+        wrench = aerodynamic_wrench(self.drag_model, R_WB.T @ v_w - sample[_V], sample[_W],
+                                    sample[_SPEEDS])
+        return np.array(wrench[3:])
+
+    def fit(self, prio, cali) -> AeroModelFit:
+        hover = hover_figures(prio[:, 22:28])
+        v_w, P = np.zeros(3), WIND_PRIOR_STD**2 * np.eye(3)
+        residuals = []
+        for sample in np.vstack([prio, cali]) if cali.size else prio:
+            v_w, P = self.wind_step(v_w, P, sample)
+            residuals.append(sample[_F] - self.model_force(v_w, sample))
+        # The offset from the hover's second half (the filter has converged by then).
+        b = np.mean(residuals[len(prio) // 2:len(prio)], axis=0)
+        return AeroModelFit(hover, v_w, P, b)
+
+    def estimate(self, fit: AeroModelFit, record: SampleRecord):
+        return self.advance_fit(fit, record)[1:]
+
+    def advance_fit(self, fit: AeroModelFit, record: SampleRecord):
+        sample = self.window_sample(record)
+        v_w, P = self.wind_step(fit.v_w, fit.P, sample)
+        F = np.asarray(record.F, dtype=float)
+        F_aero_hat = self.model_force(v_w, sample) + fit.b
+        return (replace(fit, v_w=v_w, P=P, samples=fit.samples + 1), F - F_aero_hat,
+                F_aero_hat)
