@@ -204,3 +204,86 @@ def test_a_log_without_the_torque_is_a_named_error_offline():
     with pytest.raises(SeparationError, match="tau_obse"):
         replay(series, "lever_arm", seed=0, config=PhaseConfig(hover_start=0.0,
                                                                calibration_samples=10))
+
+
+# aero_model ------------------------------------------------------------------------------
+
+def test_the_vectorised_power_model_is_the_sensors():
+    from hexsep.params import AeroParams, HexarotorParams
+    from hexsep.separation.aero_model import PowerModel
+    from hexsep.systems.power_sensor import profile_power_coefficient, rotor_power
+
+    hexarotor, aero = HexarotorParams(), AeroParams()
+    model = PowerModel(hexarotor, aero)
+    rng = np.random.default_rng(4)
+    k_p = profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
+                                    aero.air_density, aero.rotor_radius)
+    for _ in range(20):
+        v, w, speeds = rng.uniform(-4, 4, 3), rng.uniform(-0.5, 0.5, 3), rng.uniform(600, 800, 6)
+        hubs = v + np.cross(model.positions, w)
+        expected = [rotor_power(s, h, n, thrust_ratio=hexarotor.thrust_ratio,
+                                k_z=aero.rotor_inflow_drag, air_density=aero.air_density,
+                                rotor_radius=aero.rotor_radius, k_p=k_p)
+                    for s, h, n in zip(speeds, hubs, model.axes, strict=True)]
+        np.testing.assert_allclose(model.powers(v[None], w, speeds)[0], expected, rtol=1e-9)
+
+
+def airspeed_records(v_wind_W, contact, power_noise=0.5, seed=5, n_prio=300, n_cali=100):
+    """Records of a hovering body in a steady wind (W) with the nominal drag and power models
+    (the plant's own functions), a contact at the tip, and telemetry noise [W]."""
+    from hexsep.params import AeroParams, HexarotorParams
+    from hexsep.systems.aerodynamics import aerodynamic_wrench, make_aero_model
+    from hexsep.systems.power_sensor import profile_power_coefficient, rotor_power
+
+    hexarotor, aero = HexarotorParams(), AeroParams()
+    drag = make_aero_model(aero, hexarotor)
+    from hexsep.separation.aero_model import PowerModel
+    geometry = PowerModel(hexarotor, aero)
+    k_p = profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
+                                    aero.air_density, aero.rotor_radius)
+    rng = np.random.default_rng(seed)
+    n = len(contact)
+    phases = [HOVER] * n_prio + [CALIBRATION] * n_cali + [INTERACTION] * (n - n_prio - n_cali)
+    records, F_aero = [], []
+    for k in range(n):
+        speeds = 700.0 + 5.0 * rng.standard_normal(6)
+        v_rel = np.asarray(v_wind_W[k], float)  # level attitude, body at rest
+        wrench = np.array(aerodynamic_wrench(drag, v_rel, np.zeros(3), speeds))
+        power = np.array([rotor_power(s, v_rel, a, thrust_ratio=hexarotor.thrust_ratio,
+                                      k_z=aero.rotor_inflow_drag, air_density=aero.air_density,
+                                      rotor_radius=aero.rotor_radius, k_p=k_p)
+                          for s, a in zip(speeds, geometry.axes, strict=True)])
+        power = power + power_noise * rng.standard_normal(6)
+        F = wrench[3:] + contact[k] + 0.01 * rng.standard_normal(3)
+        tau = wrench[:3] + np.cross(NOMINAL_P_BE, contact[k])
+        records.append(make_record(k * T_S, phases[k], np.r_[tau, F], speeds,
+                                   np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), power))
+        F_aero.append(wrench[3:])
+    return records, np.array(F_aero)
+
+
+def test_aero_model_finds_a_changing_wind_from_the_power_and_removes_its_drag():
+    n = 900
+    wind = np.tile([1.3, 1.3, 0.0], (n, 1))
+    wind[600:] = [0.0, 2.5, 0.0]  # the wind turns into the wall during the contact
+    contact = push(n, 300)
+    records, F_aero = airspeed_records(wind, contact)
+    state, inte, _ = run_records("aero_model", records)
+    assert state.failures == 0 and state.bad_samples == 0
+    v_w = state.method.fit.v_w
+    np.testing.assert_allclose(v_w, [0.0, 2.5, 0.0], atol=0.25)
+    late = slice(750, n)  # 7.5 s after the turn
+    err = rms(inte[late] - contact[late])
+    _, base, _ = run_records("hover_baseline", records)
+    err_base = rms(base[late] - contact[late])
+    # The drag change along the wall normal (unobservable in the wrench) is found by the power.
+    assert err[1] < 0.3 * err_base[1], (err, err_base)
+
+
+def test_aero_model_passes_a_missing_power_through():
+    records, _ = airspeed_records(np.tile([1.0, 1.0, 0.0], (500, 1)), push(500, 300))
+    r = records[450]
+    records[450] = type(r)(**{**r.__dict__, "rotor_power": None})
+    state, inte, _ = run_records("aero_model", records)
+    assert state.bad_samples == 1 and "missing rotor_power" in state.events[0]
+    np.testing.assert_array_equal(inte[450], r.F)

@@ -43,7 +43,7 @@ from hexsep.separation.calibration_fit import CalibrationFitEstimator
 from hexsep.separation.physics import HoverFigures, hover_figures
 from hexsep.separation.stream import SampleRecord, register_estimator
 from hexsep.systems.aerodynamics import aerodynamic_wrench, make_aero_model
-from hexsep.systems.power_sensor import profile_power_coefficient, rotor_power
+from hexsep.systems.power_sensor import profile_power_coefficient
 
 WIND_STEP = 0.02
 """[m/s] standard deviation of the wind's change per sample in the filter (random walk):
@@ -52,8 +52,12 @@ WIND_STEP = 0.02
 WIND_PRIOR_STD = 3.0
 """[m/s] the initial wind's standard deviation per axis (nothing known)."""
 
-JACOBIAN_STEP = 1e-3
+JACOBIAN_STEP = 0.01
 """[m/s] finite-difference step of the power Jacobian."""
+
+MAX_STEP = 0.1
+"""[m/s] the largest change of the wind estimate in one sample (a trust region: a linearised
+jump of several m/s from the first samples lands in another root of the quadratic terms)."""
 
 # Column layout of one window sample: power 6, speeds 6, q 4, w 3, v 3, tau 3, F 3 (F last, as
 # the separator's F_prio view takes the last three columns).
@@ -78,22 +82,48 @@ class AeroModelFit:
                 "samples": self.samples}
 
 
+NEWTON_ITERATIONS = 6
+"""Newton steps of the vectorised induced-velocity solve from the axial-flow root. Over
+v_h in [4, 5] m/s, |v_z| <= 3.5 m/s, v_xy <= 5 m/s (hover v_h is 4.3 m/s) the largest
+difference to the sensor's safeguarded solve is 1.6e-10 m/s (3 steps: 0.02 m/s);
+tests/test_methods_physics.py checks the powers against :func:`power_sensor.rotor_power`."""
+
+
+def induced_velocities(v_h: NDArray[np.float64], v_z: NDArray[np.float64],
+                       v_xy: NDArray[np.float64]) -> NDArray[np.float64]:
+    """v_ind solving v^2 (v_xy^2 + (v - v_z)^2) = v_h^4 element-wise: Newton from the root of
+    the axial flow, v (v - v_z) = v_h^2 (exact for v_xy = 0); v_h > 0."""
+    h4 = v_h**4
+    v = 0.5 * v_z + np.sqrt(0.25 * v_z * v_z + v_h * v_h)
+    for _ in range(NEWTON_ITERATIONS):
+        d = v - v_z
+        a = v_xy * v_xy + d * d
+        v = v - (v * v * a - h4) / (2.0 * v * a + 2.0 * v * v * d)
+    return v
+
+
 class PowerModel:
-    """The nominal rotors' power P(v_w) for one sample's attitude, velocities and speeds."""
+    """The nominal rotors' momentum-theory power P(v) (:func:`power_sensor.rotor_power`),
+    vectorised over the six rotors and over several airspeeds at once."""
 
     def __init__(self, hexarotor: HexarotorParams, aero: AeroParams) -> None:
         self.positions = rotor_positions(hexarotor.arm_length)
         self.axes = rotor_axes(math.radians(hexarotor.tilt_deg))
-        self.kwargs = dict(
-            thrust_ratio=hexarotor.thrust_ratio, k_z=aero.rotor_inflow_drag,
-            air_density=aero.air_density, rotor_radius=aero.rotor_radius,
-            k_p=profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
-                                          aero.air_density, aero.rotor_radius))
+        self.k_f = hexarotor.thrust_ratio
+        self.k_z = aero.rotor_inflow_drag
+        self.two_rho_A = 2.0 * aero.air_density * math.pi * aero.rotor_radius**2
+        self.k_p = profile_power_coefficient(hexarotor.thrust_ratio, hexarotor.moment_ratio,
+                                             aero.air_density, aero.rotor_radius)
 
     def powers(self, v_rel_B, w_B, speeds) -> NDArray[np.float64]:
-        hubs = v_rel_B + np.cross(self.positions, w_B)
-        return np.array([rotor_power(s, v, n, **self.kwargs)
-                         for s, v, n in zip(speeds, hubs, self.axes, strict=True)])
+        """(m, 6) powers [W] for m airspeeds v_rel_B (m, 3) at the CoM [m/s] in B."""
+        hubs = np.asarray(v_rel_B, float)[:, None, :] + np.cross(self.positions, w_B)[None]
+        v_z = np.einsum("mij,ij->mi", hubs, self.axes)
+        v_xy = np.sqrt(np.maximum(0.0, np.einsum("mij,mij->mi", hubs, hubs) - v_z * v_z))
+        w = np.abs(np.asarray(speeds, float))[None, :]
+        thrust = np.maximum(0.0, self.k_f * w * w + self.k_z * w * v_z)
+        v_h = np.sqrt(thrust / self.two_rho_A)
+        return thrust * (induced_velocities(v_h, v_z, v_xy) - v_z) + self.k_p * w**3
 
 
 @register_estimator("aero_model")
@@ -125,16 +155,17 @@ class AeroModelEstimator(CalibrationFitEstimator):
         R_WB = rotation_from_quaternion(sample[_Q])
         v_B, w_B, speeds = sample[_V], sample[_W], sample[_SPEEDS]
         P = P + WIND_STEP**2 * np.eye(3)
-        base = self.power_model.powers(R_WB.T @ v_w - v_B, w_B, speeds)
-        J = np.empty((6, 3))
-        for j in range(3):
-            dv = np.zeros(3)
-            dv[j] = JACOBIAN_STEP
-            J[:, j] = (self.power_model.powers(R_WB.T @ (v_w + dv) - v_B, w_B, speeds)
-                       - base) / JACOBIAN_STEP
+        winds = v_w + np.vstack([np.zeros(3), JACOBIAN_STEP * np.eye(3)])  # (4, 3)
+        powers = self.power_model.powers(winds @ R_WB - v_B, w_B, speeds)  # R^T v per row
+        base = powers[0]
+        J = (powers[1:] - base).T / JACOBIAN_STEP  # (6, 3)
         S = J @ P @ J.T + self.R
         K = np.linalg.solve(S, J @ P).T
-        v_w = v_w + K @ (sample[_POWER] - base)
+        step = K @ (sample[_POWER] - base)
+        norm = float(np.linalg.norm(step))
+        if norm > MAX_STEP:  # a trust region: the powers are quadratic in the in-plane flow
+            step = step * (MAX_STEP / norm)
+        v_w = v_w + step
         I_KJ = np.eye(3) - K @ J
         return v_w, I_KJ @ P @ I_KJ.T + K @ self.R @ K.T
 
