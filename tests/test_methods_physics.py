@@ -169,11 +169,13 @@ def test_kalman_nis_is_within_its_chi_square_band_on_a_matched_model():
 
 
 def test_kalman_reports_its_nis_and_the_air_memory():
-    records = wrench_records(push(N, START), gusty_wind(N))
+    # Isotropic white air, as the filter models it; the contact's random walk (1 N per sample)
+    # is larger than this push's changes, so the NIS is below 6 (a conservative filter).
+    records = wrench_records(push(N, START), gusty_wind(N, std=(0.3, 0.3, 0.3)))
     state, _, _ = run_records("kalman", records)
     d = state.method.fit.to_dict()
     assert d["samples"] == N - START - 100 and 0.0 <= d["phi"] < 0.2  # white air: no memory
-    assert 0.5 * 6 < d["mean_nis"] < 2.0 * 6, d["mean_nis"]
+    assert 2.0 < d["mean_nis"] < 2.0 * 6, d["mean_nis"]
 
 
 @pytest.mark.parametrize("method", ["lever_arm", "kalman"])

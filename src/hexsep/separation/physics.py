@@ -67,13 +67,18 @@ class HoverFigures:
     tau0, F0 : (3,) hover means of the observed torque [N m] and force [N] in B.
     p_BA : (3,) aerodynamic point of action [m]: the nominal centre of pressure refined by a
         ridge fit of dtau = p_BA x dF over the hover window (prior std POINT_PRIOR_STD).
-    Sigma_F : (3, 3) diagonal covariance of the hover force deviations dF [N^2]: the
-        aerodynamic force's fluctuation (plus the observer's force noise) per axis, floored.
-        Diagonal on purpose: the hover correlations between axes (eq. 4.4's wind is one scalar
-        along one direction) do not carry into the contact, where the observer's response to
-        the contact adds force errors of its own (wind_45 seed 0: the x-y correlation of
-        F_obse - F_inte_filt is +0.98 in hover, -0.38 in contact); with the full covariance
-        lever_arm's normal-axis error was 0.150 N against 0.054 N for hover_baseline.
+    Sigma_F : (3, 3) isotropic covariance s^2 I of the air's deviations [N^2], s^2 the mean
+        variance per axis of the hover force deviations dF (the air's fluctuation plus the
+        observer's force noise), floored. Isotropic on purpose: (a) the hover correlations
+        between axes (eq. 4.4's wind is one scalar along one direction) do not carry into the
+        contact, where the observer's response to the contact adds force errors of its own
+        (wind_45 seed 0: the x-y correlation of F_obse - F_inte_filt is +0.98 in hover, -0.38
+        in contact; with the full covariance lever_arm's normal-axis error was 0.150 N
+        against hover_baseline's 0.054 N); (b) a wind that changes after the hover
+        (wind_shift) is not bounded by the hover's spread per axis, and an anisotropic prior
+        with r = p_BE - p_BA a little off body y turns a torque residual across r into a
+        large force along r (wind_shift seed 0 with the per-axis variances: 3.82 N along y).
+        With S = s^2 I the estimate along r is exactly the hover baseline's.
     R_tau : (3, 3) diagonal covariance of the hover torque residual dtau - p_BA x dF
         [N^2 m^2]: what the aerodynamic model of the torque does not explain, floored.
     samples : hover samples used.
@@ -113,7 +118,7 @@ def hover_figures(prio: NDArray[np.float64], p_nominal: NDArray[np.float64] = NO
     """HoverFigures of the hover window ``prio`` (n, 6) of wrenches (tau, F).
 
     Raises SeparationError with fewer than MIN_PRIOR_SAMPLES samples, or when the hover force
-    is constant along an axis of B (no noise figure to derive).
+    is constant (no noise figure to derive).
     """
     prio = np.asarray(prio, dtype=float)
     if prio.ndim != 2 or prio.shape[1] != 6:
@@ -124,15 +129,14 @@ def hover_figures(prio: NDArray[np.float64], p_nominal: NDArray[np.float64] = NO
     tau0, F0 = prio[:, :3].mean(axis=0), prio[:, 3:].mean(axis=0)
     dtau, dF = prio[:, :3] - tau0, prio[:, 3:] - F0
     cov = dF.T @ dF / len(prio)
-    if np.min(np.diag(cov)) <= 1e-12 * max(np.trace(cov), 1e-300):
-        raise SeparationError("the hover force is constant along an axis of B: its "
-                              "covariance gives no noise figure")
+    if not np.trace(cov) > 0.0:
+        raise SeparationError("the hover force is constant: its spread gives no noise figure")
     residual0 = dtau + np.cross(dF, p_nominal)  # dtau - p x dF
     torque_var = max(float(np.mean(residual0**2)), TORQUE_FLOOR**2)
     p_BA = aero_point_fit(dtau, dF, p_nominal, prior_std, torque_var)
     residual = dtau - np.cross(p_BA, dF)
     R_tau = np.diag(np.maximum(np.mean(residual**2, axis=0), TORQUE_FLOOR**2))
-    Sigma_F = np.diag(np.diag(cov)) + FORCE_FLOOR**2 * np.eye(3)
+    Sigma_F = (np.trace(cov) / 3.0 + FORCE_FLOOR**2) * np.eye(3)
     return HoverFigures(tau0, F0, p_BA, Sigma_F, R_tau, len(prio))
 
 
