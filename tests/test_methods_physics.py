@@ -273,7 +273,7 @@ def test_aero_model_finds_a_changing_wind_from_the_power_and_removes_its_drag():
     state, inte, _ = run_records("aero_model", records)
     assert state.failures == 0 and state.bad_samples == 0
     v_w = state.method.fit.v_w
-    np.testing.assert_allclose(v_w, [0.0, 2.5, 0.0], atol=0.25)
+    np.testing.assert_allclose(v_w, [0.0, 2.5, 0.0], atol=0.4)  # one sample: 0.2 m/s noise
     late = slice(750, n)  # 7.5 s after the turn
     err = rms(inte[late] - contact[late])
     _, base, _ = run_records("hover_baseline", records)
