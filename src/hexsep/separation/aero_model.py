@@ -35,7 +35,7 @@ noise white at T_s. Source: s-CAFE's power method; rec. 1 of the thesis (§6.4).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,7 +43,9 @@ from numpy.typing import NDArray
 from hexsep.allocation import rotor_axes, rotor_positions
 from hexsep.kinematics import rotation_from_quaternion
 from hexsep.params import AeroParams, HexarotorParams
-from hexsep.separation.calibration_fit import CalibrationFitEstimator
+from hexsep.separation.calibration_fit import CalibrationFitEstimator, WindowFitState
+from hexsep.separation.core import SeparationError
+from hexsep.separation.phases import CALIBRATION, HOVER, INTERACTION
 from hexsep.separation.physics import NOMINAL_P_BE, HoverFigures, hover_figures, lever_arm_gain
 from hexsep.separation.stream import SampleRecord, register_estimator
 from hexsep.systems.aerodynamics import aerodynamic_wrench, make_aero_model
@@ -70,6 +72,15 @@ jump of several m/s from the first samples lands in another root of the quadrati
 _POWER, _SPEEDS, _Q, _W, _V, _TAU, _F = (slice(0, 6), slice(6, 12), slice(12, 16),
                                          slice(16, 19), slice(19, 22), slice(22, 25),
                                          slice(25, 28))
+
+
+@dataclass(frozen=True, eq=False)
+class AeroWindowState(WindowFitState):
+    """The windows, plus the wind filter run over hover and calibration."""
+
+    v_w: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    P: NDArray[np.float64] = field(default_factory=lambda: WIND_PRIOR_STD**2 * np.eye(3))
+    forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,17 +195,37 @@ class AeroModelEstimator(CalibrationFitEstimator):
                                     sample[_SPEEDS])
         return np.array(wrench[3:])
 
-    def fit(self, prio, cali) -> AeroModelFit:
-        hover = hover_figures(prio[:, 22:28])
-        v_w, P = np.zeros(3), WIND_PRIOR_STD**2 * np.eye(3)
-        forces = []
-        for sample in np.vstack([prio, cali]) if cali.size else prio:
-            v_w, P = self.wind_step(v_w, P, sample)
-            forces.append(self.model_force(v_w, sample))
+    def initial_state(self) -> AeroWindowState:
+        return AeroWindowState()
+
+    def update(self, state: AeroWindowState, record: SampleRecord):
+        """The wind filter runs on every hover and calibration sample (so the fit at the first
+        interaction sample costs no more than a sample); then as CalibrationFitEstimator."""
+        if record.phase in (HOVER, CALIBRATION):
+            sample = self.window_sample(record)
+            v_w, P = self.wind_step(state.v_w, state.P, sample)
+            forces = state.forces
+            if record.phase == HOVER:
+                forces = np.vstack([forces, self.model_force(v_w, sample)])
+            state = replace(state, v_w=v_w, P=P, forces=forces)
+        elif record.phase == INTERACTION and not state.fitted:
+            try:
+                state = replace(state, fit=self.fit_running(state), fitted=True)
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
+                state = replace(state, failure=f"{type(e).__name__}: {e}", fitted=True)
+        return super().update(state, record)
+
+    def fit_running(self, state: AeroWindowState) -> AeroModelFit:
+        """The fit from the hover window and the wind filter run over hover and calibration."""
+        hover = hover_figures(state.prio[:, 22:28])
         # The model's hover mean from the hover's second half (the filter has converged).
-        F_model0 = np.mean(forces[len(prio) // 2:len(prio)], axis=0)
+        F_model0 = state.forces[len(state.forces) // 2:].mean(axis=0)
         L = lever_arm_gain(NOMINAL_P_BE, hover.p_BA, hover.Sigma_F, hover.R_tau)
-        return AeroModelFit(hover, v_w, P, F_model0, L)
+        return AeroModelFit(hover, state.v_w, state.P, F_model0, L)
+
+    def fit(self, prio, cali) -> AeroModelFit:
+        """Not used: ``update`` fits from the running wind filter (:meth:`fit_running`)."""
+        raise SeparationError("aero_model fits from its running state, not from windows")
 
     def estimate(self, fit: AeroModelFit, record: SampleRecord):
         return self.advance_fit(fit, record)[1:]
