@@ -289,3 +289,16 @@ def test_aero_model_passes_a_missing_power_through():
     state, inte, _ = run_records("aero_model", records)
     assert state.bad_samples == 1 and "missing rotor_power" in state.events[0]
     np.testing.assert_array_equal(inte[450], r.F)
+
+
+@pytest.mark.parametrize("name", ["wind_20", "gust_30_cop"])
+def test_the_held_out_scenarios_load_and_are_not_in_the_default_set(name):
+    from pathlib import Path
+
+    from hexsep.compare import DEFAULT_SCENARIOS
+    from hexsep.scenario import LoadScenario
+
+    path = Path(__file__).resolve().parents[1] / "scenarios_heldout" / f"{name}.yaml"
+    scenario = LoadScenario(filename=path)
+    assert scenario.name == name and name not in DEFAULT_SCENARIOS
+    assert not (Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.yaml").exists()
