@@ -10,7 +10,7 @@ interaction force. Measurement z = (dtau, dF), the wrench's deviations from the 
     free:       F_c = 0 (mean and covariance reset)
 
 **Covariances, derived from the hover window's noise figures, never tuned per scenario**:
-Sigma_F the hover force covariance (the air's fluctuation, the observer's force noise in it),
+Sigma_F = s^2 I from the hover force spread (the air's fluctuation and the observer's force noise),
 R_tau the hover torque residual after the aerodynamic lever arm, phi the lag-1
 autocorrelation of the hover force deviations (clipped to [0, PHI_MAX]: the air's memory),
 r_F = FORCE_FLOOR^2 (the force noise is already in Sigma_F), q_c = CONTACT_ON^2 per sample
