@@ -49,6 +49,10 @@ from hexsep.separation.windowed import WindowedEstimator, WindowedSeparator
 from hexsep.separation.wrench6 import Wrench6Estimator  # isort: skip
 from hexsep.separation.nonlinear_ica import NonlinearICAEstimator  # isort: skip
 from hexsep.separation.online_ica import OnlineICAEstimator  # isort: skip
+from hexsep.separation.lever_arm import LeverArmEstimator  # isort: skip
+from hexsep.separation.filter_bank import FilterBankEstimator  # isort: skip
+from hexsep.separation.kalman import KalmanEstimator  # isort: skip
+from hexsep.separation.aero_model import AeroModelEstimator  # isort: skip
 
 __all__ = [
     "ESTIMATORS",
@@ -65,6 +69,10 @@ __all__ = [
     "Wrench6Estimator",
     "NonlinearICAEstimator",
     "OnlineICAEstimator",
+    "LeverArmEstimator",
+    "FilterBankEstimator",
+    "KalmanEstimator",
+    "AeroModelEstimator",
     "advance",
     "initial_stream_state",
     "make_estimator",
