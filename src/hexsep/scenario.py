@@ -101,8 +101,9 @@ class SeparationParams:
 
     # A name in hexsep.separation.ESTIMATORS. The default is the best-ranked method of the
     # benchmark (docs/compare/REPORT.md) whose total error is at most hover_baseline's in
-    # every scenario: hover_baseline itself. The reproduction scenarios name thesis.
-    method: str = "hover_baseline"
+    # every scenario: lever_arm (mean total 0.507 N against hover_baseline's 0.684 N). The
+    # reproduction scenarios name thesis.
+    method: str = "lever_arm"
     sample_period: float = 0.05  # [s] T_s, the thesis's 50 ms
     calibration_duration: float = 15.0  # [s] length of state-2
     trigger: str = "contact"  # "contact" (from the observed force) or "scheduled"

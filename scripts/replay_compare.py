@@ -1,0 +1,60 @@
+"""Replays every registered separation method on a finished ``hexsep compare`` and rebuilds it.
+
+    python scripts/replay_compare.py OUT_DIR [--methods NAME ...] [--jobs N]
+
+``hexsep compare`` reruns a simulation whenever hexsep's source changes (the run key holds
+the package's source hash), also when only a separation method was added and the simulated
+runs are the same. This script keeps the runs of ``OUT_DIR/compare.json`` as they are, replays
+the methods on each run's log in worker processes (:func:`hexsep.compare.replay_errors`, as
+the compare's own workers do), and rewrites compare.json, REPORT.md and the figures
+(:func:`hexsep.compare.rebuild_report`). Use it only when the simulation code did not change.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+
+def _replay(args: tuple[str, list[str]]) -> tuple[str, dict]:
+    from hexsep.compare import replay_errors
+
+    run_dir, methods = args
+    return run_dir, replay_errors(Path(run_dir), methods)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from hexsep.compare import _jsonable, rebuild_report
+    from hexsep.results import write_text
+    from hexsep.separation import ESTIMATORS
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out_dir", type=Path, help="a finished hexsep compare folder")
+    parser.add_argument("--methods", nargs="+", help="default: every registered method")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args(argv)
+    path = args.out_dir / "compare.json"
+    result = json.loads(path.read_text())
+    methods = args.methods or sorted(ESTIMATORS)
+    unknown = [m for m in methods if m not in ESTIMATORS]
+    if unknown:
+        parser.error(f"unknown method(s) {unknown}; known: {', '.join(sorted(ESTIMATORS))}")
+    records = [r for r in result["records"] if r["status"] in ("done", "skipped")]
+    start = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        replays = dict(pool.map(_replay, [(r["out_dir"], methods) for r in records]))
+    for record in records:
+        record.update(replays[record["out_dir"]])
+    result["methods"] = methods
+    write_text(path, json.dumps(_jsonable(result), indent=1) + "\n")
+    rebuild_report(args.out_dir)
+    print(f"replayed {len(methods)} methods on {len(records)} runs in "
+          f"{time.perf_counter() - start:.0f} s; wrote {args.out_dir / 'REPORT.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
