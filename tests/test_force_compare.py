@@ -83,6 +83,10 @@ def test_bad_input_is_refused():
         run_force_comparison(["wind_45"], "/tmp/unused", seeds=0)
     with pytest.raises(ConfigError, match="unknown separation method"):
         run_force_comparison(["wind_45"], "/tmp/unused", methods=["magic"])
+    with pytest.raises(ConfigError, match="jobs must be an integer >= 1, got 0"):
+        run_force_comparison(["wind_45"], "/tmp/unused", jobs=0)
+    with pytest.raises(ConfigError, match="duration must be > 0"):
+        run_force_comparison(["wind_45"], "/tmp/unused", duration=-1.0)
 
 
 @pytest.mark.slow

@@ -235,7 +235,7 @@ def run_compare(
     """
     from hexsep.scenario import LoadScenario, ScenarioNames
     from hexsep.separation import ESTIMATORS
-    from hexsep.sweep import _dask_futures, _local_futures
+    from hexsep.sweep import _dask_futures, _local_futures, check_run_options
 
     methods = list(methods) if methods else sorted(ESTIMATORS)
     unknown = [m for m in methods if m not in ESTIMATORS]
@@ -244,12 +244,7 @@ def run_compare(
                           f"{', '.join(sorted(ESTIMATORS))}")
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ConfigError(f"seeds must be an integer >= 1, got {seeds!r}")
-    if not (isinstance(jobs, int) and jobs >= 1):
-        raise ConfigError(f"jobs must be an integer >= 1, got {jobs!r}")
-    if executor not in ("local", "dask"):
-        raise ConfigError(f"executor must be 'local' or 'dask', got {executor!r}")
-    if duration is not None and not duration > 0:
-        raise ConfigError(f"duration must be > 0 [s], got {duration}")
+    check_run_options(jobs=jobs, executor=executor, duration=duration)
     if not scenarios or len(set(scenarios)) != len(scenarios):
         raise ConfigError(f"scenarios must be a non-empty list without repeats, got {scenarios}")
     known = set(ScenarioNames())

@@ -117,7 +117,7 @@ def run_force_comparison(
     """
     from hexsep.scenario import LoadScenario, ScenarioNames
     from hexsep.separation import ESTIMATORS
-    from hexsep.sweep import _dask_futures, _local_futures
+    from hexsep.sweep import _dask_futures, _local_futures, check_run_options
 
     known = set(ScenarioNames())
     requested = list(names) if names else list(DEFAULT_SCENARIOS)
@@ -130,6 +130,7 @@ def run_force_comparison(
         raise ConfigError("no scenarios to compare")
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ConfigError(f"seeds must be an integer >= 1, got {seeds!r}")
+    check_run_options(jobs=jobs, executor=executor, duration=duration)
     methods = list(methods) if methods else sorted(ESTIMATORS)
     bad = [m for m in methods if m not in ESTIMATORS]
     if bad:

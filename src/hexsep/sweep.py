@@ -235,6 +235,18 @@ def _dask_futures(scheduler: str | None, jobs: int, calls: list[tuple],
             cluster.close()
 
 
+def check_run_options(*, jobs, executor: str, duration: float | None) -> None:
+    """Raises ConfigError naming a bad worker count, executor or run duration [s]."""
+    from hexsep.params import ConfigError
+
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ConfigError(f"jobs must be an integer >= 1, got {jobs!r}")
+    if executor not in ("local", "dask"):
+        raise ConfigError(f"executor must be 'local' or 'dask', got {executor!r}")
+    if duration is not None and not duration > 0:
+        raise ConfigError(f"duration must be > 0 [s], got {duration}")
+
+
 def run_sweep(
     names: list[str],
     out_dir: str | Path,
@@ -262,12 +274,7 @@ def run_sweep(
     if len(set(names)) != len(names):
         twice = sorted({n for n in names if names.count(n) > 1})
         raise ConfigError(f"scenarios listed twice: {twice}")
-    if not (isinstance(jobs, int) and jobs >= 1):
-        raise ConfigError(f"jobs must be an integer >= 1, got {jobs!r}")
-    if executor not in ("local", "dask"):
-        raise ConfigError(f"executor must be 'local' or 'dask', got {executor!r}")
-    if duration is not None and not duration > 0:
-        raise ConfigError(f"duration must be > 0 [s], got {duration}")
+    check_run_options(jobs=jobs, executor=executor, duration=duration)
     overrides = () if duration is None else (f"{{duration: {duration!r}}}",)
     out_dir = Path(out_dir)
     calls = [((name, str(out_dir)), {"force": force, "overrides": overrides, "plots": plots})

@@ -25,7 +25,7 @@ from pydrake.systems.framework import LeafSystem
 
 from hexsep.allocation import rotor_axes, rotor_positions
 from hexsep.systems.aerodynamics import relative_airspeed
-from hexsep.systems.wind import _philox
+from hexsep.systems.wind import philox_at
 
 POWER_NOISE_KEY = 0x5EED_0009
 """Mixed into the scenario seed so the telemetry noise is independent of the thesis wind noise."""
@@ -34,15 +34,7 @@ POWER_NOISE_KEY = 0x5EED_0009
 def telemetry_noise(key: int, k: int, n: int) -> np.ndarray:
     """n standard normals for telemetry sample k: Philox keyed by ``key``, counter k (a pure
     function of (key, k), as :func:`hexsep.systems.wind.wind_noise`)."""
-    bit_generator, generator = _philox(key)
-    bit_generator.state = {
-        "bit_generator": "Philox",
-        "state": {"counter": np.array([int(k), 0, 0, 0], dtype=np.uint64),
-                  "key": np.array([key, 0], dtype=np.uint64)},
-        "buffer": np.zeros(4, dtype=np.uint64), "buffer_pos": 4, "has_uint32": 0,
-        "uinteger": 0,
-    }
-    return generator.standard_normal(n)
+    return philox_at(key, k).standard_normal(n)
 
 
 def induced_velocity(v_h: float, v_z: float, v_xy: float) -> float:

@@ -28,7 +28,15 @@ def wind_noise(seed: int, k: int) -> float:
     same sample as ``Generator(Philox(key=seed, counter=k)).standard_normal()``
     in a third of the time.
     """
-    key = int(seed) & (2**64 - 1)
+    return float(philox_at(int(seed) & (2**64 - 1), k).standard_normal())
+
+
+def philox_at(key: int, k: int) -> np.random.Generator:
+    """The reused Generator of Philox keyed by ``key``, its state reset to counter k.
+
+    Draws from it equal those of ``Generator(Philox(key=key, counter=k))``: a pure function
+    of (key, k), whatever was drawn before.
+    """
     bit_generator, generator = _philox(key)
     bit_generator.state = {
         "bit_generator": "Philox",
@@ -37,7 +45,7 @@ def wind_noise(seed: int, k: int) -> float:
         "buffer": np.zeros(4, dtype=np.uint64), "buffer_pos": 4, "has_uint32": 0,
         "uinteger": 0,
     }
-    return float(generator.standard_normal())
+    return generator
 
 
 @functools.lru_cache(maxsize=16)
