@@ -31,7 +31,7 @@ def short_run(tmp_path_factory):
     write_run_bag(result.series, folder / "bag")
     options = {"hover_start": float(phase_start_times(scenario.trajectory)[1]),
                "calibration_duration": 3.0, "seed": scenario.seed,
-               "methods": ["thesis", "centred", "hover_baseline"]}
+               "methods": ["thesis", "centred", "hover_baseline", "lever_arm", "aero_model"]}
     return result, folder, options
 
 

@@ -33,6 +33,8 @@ RUN_TOPICS = {
     "ft_sensor": ("/hexsep/ft_sensor", WRENCH),
     "rotor_speeds": ("/hexsep/rotor_speeds", "std_msgs/msg/Float64MultiArray"),
     "pose": ("/hexsep/pose", "geometry_msgs/msg/PoseStamped"),
+    "twist": ("/hexsep/twist", "geometry_msgs/msg/TwistStamped"),  # v_B, w_B, when logged
+    "power": ("/hexsep/power", "std_msgs/msg/Float64MultiArray"),  # rotor_power, when logged
     "f_inte_hat": ("/hexsep/separator/f_inte_hat", WRENCH),
 }
 
@@ -122,10 +124,21 @@ class BagWriter:
             header=self.header(stamp, frame_id), pose=pose))
 
 
+    def twist(self, topic: str, stamp: int, linear, angular, *,
+              frame_id: str = BODY_FRAME) -> None:
+        t = self.store.types
+        V = self._Vector3
+        twist = t["geometry_msgs/msg/Twist"](linear=V(*map(float, linear)),
+                                             angular=V(*map(float, angular)))
+        self.write(topic, stamp, t["geometry_msgs/msg/TwistStamped"](
+            header=self.header(stamp, frame_id), twist=twist))
+
+
 def write_run_bag(series: dict, path: str | Path, *, start: int = 0) -> Path:
     """Writes a run's time series (``timeseries.csv`` / ``RunResult.series``) as a ROS 2 bag.
 
-    One message per topic of :data:`RUN_TOPICS` per sample, stamped ``start`` [ns] + t.
+    One message per topic of :data:`RUN_TOPICS` per sample, stamped ``start`` [ns] + t; the
+    twist (v_B, w_B in B) and the per-rotor power only where the series holds them.
     ``path`` (a bag directory) must not exist yet.
     """
     path = Path(path)
@@ -138,6 +151,10 @@ def write_run_bag(series: dict, path: str | Path, *, start: int = 0) -> Path:
             bag.wrench(topic["ft_sensor"], stamp, series["F_inte"][k])
             bag.array(topic["rotor_speeds"], stamp, series["rotor_speeds"][k])
             bag.pose(topic["pose"], stamp, series["p_WB"][k], quaternions[k])
+            if "v_B" in series and "w_B" in series:
+                bag.twist(topic["twist"], stamp, series["v_B"][k], series["w_B"][k])
+            if "rotor_power" in series:
+                bag.array(topic["power"], stamp, series["rotor_power"][k])
             bag.wrench(topic["f_inte_hat"], stamp, series["F_inte_hat"][k])
     return path
 

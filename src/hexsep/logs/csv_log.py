@@ -60,6 +60,10 @@ def _columns(field: str, spec: ColumnField, source: str, names: list[str]) -> li
     return wanted
 
 
+DEFAULT_COLUMNS = {"power": "rotor_power"}
+"""Column prefixes that differ from the field's name in hexsep's own timeseries.csv."""
+
+
 def read_csv_log(
     path: str | Path, *, mapping: dict[str, str] | None = None, sample_period: float,
     max_gap: float,
@@ -84,7 +88,7 @@ def read_csv_log(
     units = dict(cells)
     chosen: dict[str, list[str]] = {}
     for field, spec in COLUMN_FIELDS.items():
-        source = mapping.get(field, field)
+        source = mapping.get(field, DEFAULT_COLUMNS.get(field, field))
         if source == LEAVE_OUT:
             continue
         columns = _columns(field, spec, source, names)
