@@ -11,6 +11,8 @@ topic                          type                            content
 ``/hexsep/ft_sensor``          geometry_msgs/msg/WrenchStamped ground truth F_inte (B)
 ``/hexsep/rotor_speeds``       std_msgs/msg/Float64MultiArray  rotor speeds [rad/s]
 ``/hexsep/pose``               geometry_msgs/msg/PoseStamped   p_WB, R_WB
+``/hexsep/twist``              geometry_msgs/msg/TwistStamped  v_B, w_B (B), when logged
+``/hexsep/power``              std_msgs/msg/Float64MultiArray  rotor power [W], when logged
 ``/hexsep/separator/f_inte_hat`` geometry_msgs/msg/WrenchStamped the loop's own F_inte_hat
 =============================  ==============================  ==========================
 """
