@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import sklearn
 
-from hexsep.separation import make_separator, separate
+from hexsep.separation import ThesisSeparator, separate
 
 SAMPLE_PERIOD = 0.05  # [s]
 
@@ -39,7 +39,7 @@ def bench(repeats: int, n_cali: int, n_prio: int, calls: int) -> dict[str, float
     F_prio, F_cali = synthetic_forces(n_prio, n_cali, seed=0)
     fit_times = []
     for _ in range(repeats):
-        separator = make_separator("thesis", seed=0)
+        separator = ThesisSeparator(seed=0)
         start = time.perf_counter()
         separator.fit(F_prio, F_cali)
         fit_times.append(time.perf_counter() - start)

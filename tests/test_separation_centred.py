@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 
 from hexsep.separation import (
-    SEPARATION_METHODS,
+    ESTIMATORS,
     CentredSeparator,
     ThesisSeparator,
-    make_separator,
+    make_estimator,
     similarity_coefficients,
 )
+from hexsep.separation.centred import CentredEstimator
 
 T_S = 0.05
 
@@ -41,8 +42,9 @@ def mixed_windows(seed: int, offset_hover, offset_cali, n_prio: int = 200, n_cal
 
 
 def test_registered_under_its_name():
-    assert SEPARATION_METHODS["centred"] is CentredSeparator
-    assert isinstance(make_separator("centred", seed=3), CentredSeparator)
+    assert ESTIMATORS["centred"] is CentredEstimator
+    estimator = make_estimator("centred", seed=3)
+    assert isinstance(estimator, CentredEstimator) and estimator.seed == 3
 
 
 def test_similarity_ignores_each_windows_mean_the_thesis_does_not():

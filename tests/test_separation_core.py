@@ -12,20 +12,21 @@ from hypothesis.extra import numpy as hnp
 from sklearn.exceptions import ConvergenceWarning
 
 from hexsep.separation import (
+    ESTIMATORS,
     MIN_CALIBRATION_SAMPLES,
     MIN_PRIOR_SAMPLES,
-    SEPARATION_METHODS,
     SeparationDiagnostics,
     SeparationError,
     SeparationWarning,
-    Separator,
     ThesisSeparator,
     filtered_mixing,
-    make_separator,
-    register_method,
+    make_estimator,
+    register_estimator,
     separate,
     similarity_coefficients,
 )
+from hexsep.separation.centred import CentredEstimator
+from hexsep.separation.thesis import ThesisEstimator
 
 T_S = 0.05  # separation sample period [s]
 
@@ -458,7 +459,7 @@ def test_separation_error_is_a_value_error():
 
 
 def test_transform_before_fit_raises():
-    separator = make_separator("thesis")
+    separator = ThesisSeparator()
     assert separator.diagnostics is None
     with pytest.raises(SeparationError, match="not fitted"):
         separator.transform(np.zeros(3))
@@ -472,66 +473,20 @@ def test_transform_rejects_bad_samples(fitted):
         separator.transform(np.zeros((4, 2)))
 
 
-# Registry ------------------------------------------------------------------------------------
+# Registry (the streaming one; the batch classes above are the ICA core it calls) ----------
 
 
-def test_make_separator_builds_the_thesis_method_with_seed():
-    separator = make_separator("thesis", seed=7, tol=1e-5)
-    assert isinstance(separator, ThesisSeparator)
-    assert (separator.seed, separator.tol, separator.max_iter) == (7, 1e-5, 200)
-    assert SEPARATION_METHODS["thesis"] is ThesisSeparator
-    assert isinstance(make_separator(), ThesisSeparator)
+def test_thesis_estimator_builds_the_thesis_ica_with_its_seed():
+    estimator = make_estimator("thesis", seed=7)
+    assert isinstance(estimator, ThesisEstimator) and estimator.seed == 7
+    assert ESTIMATORS["thesis"] is ThesisEstimator
 
 
-def test_make_separator_unknown_name_lists_known_ones():
-    with pytest.raises(ValueError, match=r"unknown separation method 'fancy'.*known.*thesis"):
-        make_separator("fancy")
-
-
-def test_register_method_plugs_in_a_new_method(fitted):
-    _, F_prio, F_cali = fitted
-
-    class PassThrough(Separator):
-        def __init__(self, *, seed: int = 0):
-            self.seed = seed
-            self.diagnostics = None
-
-        def fit(self, F_prio, F_cali):
-            self.diagnostics = SeparationDiagnostics(
-                W=np.eye(3),
-                A=np.eye(3),
-                mu=np.zeros(3),
-                similarity=np.zeros(3),
-                chosen_ic=0,
-                A_filt=np.diag([0.0, 1.0, 1.0]),
-                n_iter=0,
-                converged=True,
-                window_length=min(len(F_prio), len(F_cali)),
-            )
-            return self.diagnostics
-
-        def transform(self, F_obse):
-            d = self.diagnostics
-            return separate(F_obse, d.W, d.mu, d.A_filt)
-
-    try:
-        assert register_method("test-pass-through")(PassThrough) is PassThrough
-        separator = make_separator("test-pass-through", seed=5)
-        assert isinstance(separator, PassThrough) and separator.seed == 5
-        separator.fit(F_prio, F_cali)
-        F_inte_hat, F_aero_hat = separator.transform([1.0, 2.0, 3.0])
-        np.testing.assert_array_equal(F_inte_hat, [0.0, 2.0, 3.0])
-        np.testing.assert_array_equal(F_aero_hat, [1.0, 0.0, 0.0])
-        with pytest.raises(ValueError, match="'test-pass-through' is already registered"):
-            register_method("test-pass-through")(ThesisSeparator)
-    finally:
-        SEPARATION_METHODS.pop("test-pass-through", None)
-    assert "test-pass-through" not in SEPARATION_METHODS
-
-
-def test_register_method_rejects_non_separators():
-    with pytest.raises(TypeError, match="not a Separator subclass"):
-        register_method("not-a-separator")(dict)
+def test_register_estimator_rejects_non_estimators_and_empty_names():
+    with pytest.raises(TypeError, match="not an Estimator subclass"):
+        register_estimator("not-an-estimator")(dict)
     with pytest.raises(ValueError, match="non-empty string"):
-        register_method("")
-    assert "not-a-separator" not in SEPARATION_METHODS
+        register_estimator("")
+    with pytest.raises(ValueError, match="'thesis' is already registered"):
+        register_estimator("thesis")(CentredEstimator)
+    assert "not-an-estimator" not in ESTIMATORS and ESTIMATORS["thesis"] is ThesisEstimator

@@ -8,7 +8,7 @@ from hexsep import report
 from hexsep.offline import BASELINE, reseparate, separation_windows
 from hexsep.report import wind_ic_correlations
 from hexsep.scenario import LoadScenario
-from hexsep.separation import ESTIMATORS, make_separator
+from hexsep.separation import ESTIMATORS, ThesisSeparator
 from hexsep.simulate import Simulate
 from hexsep.systems.separator import (
     CALIBRATION,
@@ -82,7 +82,7 @@ def test_outputs_pass_through_before_the_fit_and_separate_after():
     context = _drive(block, _mixture, 4.5)
     state = block.state(context)
     F = block.get_input_port(0).Eval(context)[3:]
-    offline = make_separator("thesis", seed=0)
+    offline = ThesisSeparator(seed=0)
     offline.fit(state.F_prio, state.F_cali)
     inte, aero = offline.transform(F)
     np.testing.assert_array_equal(block.get_output_port(0).Eval(context), inte)
@@ -120,7 +120,7 @@ def test_in_loop_fit_equals_offline_fit_bit_for_bit(wind_45_run):
     F_prio, F_cali = separation_windows(s, 8.0, len(state.F_cali))
     np.testing.assert_array_equal(F_prio, state.F_prio)
     np.testing.assert_array_equal(F_cali, state.F_cali)
-    offline = make_separator("thesis", seed=wind_45_run.scenario.seed).fit(F_prio, F_cali)
+    offline = ThesisSeparator(seed=wind_45_run.scenario.seed).fit(F_prio, F_cali)
     for name in ["W", "A", "mu", "similarity", "A_filt", "offset"]:
         np.testing.assert_array_equal(getattr(offline, name), getattr(state.diagnostics, name))
     # In the loop, the wind estimate is the chosen IC alone re-mixed (eq. 3.2 by hand).

@@ -556,11 +556,11 @@ def wind_models_line(w: dict | None, t: dict) -> str:
 
 def measure_fit(F_prio: np.ndarray, F_cali: np.ndarray, seed: int, repeats: int) -> dict:
     """Median wall time of the thesis separation fit on the run's own samples."""
-    from hexsep.separation import make_separator
+    from hexsep.separation import ThesisSeparator
 
     times = []
     for _ in range(repeats):
-        separator = make_separator("thesis", seed=seed)
+        separator = ThesisSeparator(seed=seed)
         start = time.perf_counter()
         separator.fit(F_prio, F_cali)
         times.append(time.perf_counter() - start)

@@ -26,12 +26,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexsep.separation.core import window_spectra
-from hexsep.separation.registry import register_method
 from hexsep.separation.stream import register_estimator
 from hexsep.separation.thesis import ThesisEstimator, ThesisSeparator
 
 
-@register_method("centred")
 class CentredSeparator(ThesisSeparator):
     """Thesis ICA with mean-free similarity spectra and a hover-baseline offset.
 

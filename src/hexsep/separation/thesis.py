@@ -26,11 +26,9 @@ from hexsep.separation.core import (
     similarity_coefficients,
     unmix,
 )
-from hexsep.separation.registry import register_method
 from hexsep.separation.stream import SampleRecord, register_estimator
 
 
-@register_method("thesis")
 class ThesisSeparator(Separator):
     """Thesis-faithful separation (§1.4, §3.2.1, Table 3.1), eq. 3.2 order corrected.
 
