@@ -99,11 +99,11 @@ def test_the_contact_sensor_is_read_only_by_its_log_and_the_truth_feedback(diagr
     """ContactResults (tens of us a call) stays off the per-step path: the oracle reads the
     plant's generalized contact forces, the thesis wind enters as a generalized force, and
     with the tether disabled no spatial-force input is there to be evaluated."""
-    assert readers(diagram, "interaction_sensor") == {"log_wrench_inte"}
+    assert readers(diagram, "interaction_sensor") == {"log_signals"}
     truth = MakeClosedLoop(LoadScenario(
         "wind_45", overrides=["{force_control: {feedback: truth}}"])).diagram
-    assert readers(truth, "interaction_sensor") == {"log_wrench_inte", "force_controller"}
-    assert readers(diagram, "tether") == {"oracle", "log_F_tether_W"}
+    assert readers(truth, "interaction_sensor") == {"log_signals", "force_controller"}
+    assert readers(diagram, "tether") == {"oracle", "log_signals"}
     hexarotor = diagram.GetSubsystemByName("hexarotor")
     assert not hexarotor.HasInputPort("external_spatial_force")
 

@@ -154,6 +154,23 @@ def test_disabled_block_never_moves_the_set_point():
     np.testing.assert_array_equal(block.GetOutputPort("p_WD_offset").Eval(context), np.zeros(3))
 
 
+def test_disabled_block_reports_the_push_when_read_and_has_no_update():
+    """Off, the block costs nothing per step: no periodic event, and force_loop is the
+    feedback's push at the instant it is read. Yaw 90 deg maps B's -x onto W's -y, so a force
+    of -2 N along x in B is a 2 N push on the wall (n_W = +y)."""
+    block = _block(enabled=False, t_on=0.0)
+    assert block.GetUniquePeriodicDiscreteUpdateAttribute() is None
+    context = _fixed_context(block, [-2.0, 0.0, 0.0], 5.0, yaw=np.pi / 2)
+    loop = ForceController.unpack(block.GetOutputPort("force_loop").Eval(context))
+    assert loop["F_hat"] == pytest.approx(2.0, abs=1e-12)
+    assert loop["lost"] == loop["losses"] == loop["held"] == 0.0
+    block.GetInputPort("F_feedback").FixValue(context, [0.0, 0.0, 0.0])
+    assert ForceController.unpack(
+        block.GetOutputPort("force_loop").Eval(context))["F_hat"] == 0.0
+    on = _block().GetUniquePeriodicDiscreteUpdateAttribute()  # on: every period
+    assert on is not None and on.period_sec() == pytest.approx(0.01)
+
+
 @pytest.mark.parametrize("override, field", [
     ("{force_control: {feedback: sensor}}", "force_control.feedback"),
     ("{force_control: {feedback: truth, bandwidth: -1.0}}", "force_control.bandwidth"),

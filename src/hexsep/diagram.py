@@ -97,8 +97,15 @@ class ClosedLoop:
     diagram: Diagram
     scenario: Scenario
     hexarotor: HexarotorPlant
-    loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+    logger: VectorLogSink | None = None
+    log_columns: dict[str, slice] = field(default_factory=dict)
     visualizers: list = field(default_factory=list)
+
+    def logs(self, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """(sample times [s], {signal: samples, one column per sample}) of the one logger."""
+        log = self.logger.FindLog(context)
+        data = log.data()
+        return log.sample_times(), {name: data[rows] for name, rows in self.log_columns.items()}
 
     def subsystem(self, name: str):
         return self.diagram.GetSubsystemByName(name)
@@ -337,14 +344,20 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
         connect(separator.GetOutputPort("F_aero_hat"), feedforward.get_input_port(1))
         connect(feedforward.get_output_port(), controller.GetInputPort("feedforward_wrench"))
 
-    loggers = {}
-    for name, (system_name, port_name) in LOGGED_SIGNALS.items():
-        port = builder.GetSubsystemByName(system_name).GetOutputPort(port_name)
-        logger = builder.AddNamedSystem(
-            f"log_{name}", VectorLogSink(port.size(), publish_period=sp.sample_period)
-        )
-        connect(port, logger.get_input_port())
-        loggers[name] = logger
+    # One VectorLogSink behind one Multiplexer: every logger is a periodic event Drake
+    # schedules at every step, so nineteen of them cost 15 % of the loop; one costs 1/19.
+    ports = [builder.GetSubsystemByName(system_name).GetOutputPort(port_name)
+             for system_name, port_name in LOGGED_SIGNALS.values()]
+    sizes = [port.size() for port in ports]
+    signals = builder.AddNamedSystem("log_signals", Multiplexer(sizes))
+    for i, port in enumerate(ports):
+        connect(port, signals.get_input_port(i))
+    logger = builder.AddNamedSystem(
+        "log", VectorLogSink(sum(sizes), publish_period=sp.sample_period))
+    connect(signals.get_output_port(), logger.get_input_port())
+    ends = np.cumsum(sizes).tolist()
+    log_columns = {name: slice(end - size, end)
+                   for name, size, end in zip(LOGGED_SIGNALS, sizes, ends, strict=True)}
 
     visualizers = []
     if meshcat is not None:
@@ -353,7 +366,7 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
         visualizers = AddVisualization(builder, hexarotor, meshcat=meshcat, scenario=s)
     diagram = builder.Build()
     diagram.set_name("hexsep_closed_loop")
-    return ClosedLoop(diagram, scenario, hexarotor, loggers, visualizers)
+    return ClosedLoop(diagram, scenario, hexarotor, logger, log_columns, visualizers)
 
 
 def static_push(

@@ -81,10 +81,10 @@ def divergence(x: np.ndarray) -> str | None:
 
 def collect_series(loop: ClosedLoop, context) -> dict:
     """The logged signals as the time series of SPEC §5 (arrays with one row per sample)."""
-    logs = {name: logger.FindLog(context) for name, logger in loop.loggers.items()}
-    n = min(log.num_samples() for log in logs.values())
-    data = {name: log.data()[:, :n].T for name, log in logs.items()}
-    t = logs["state"].sample_times()[:n].copy()
+    times, logs = loop.logs(context)
+    n = times.size
+    data = {name: samples.T for name, samples in logs.items()}
+    t = times.copy()
     x = data["state"]
     R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
     # Row by row with the separator block's own function, so the log equals its inputs.

@@ -76,10 +76,12 @@ def contact_loss_step(
 class ForceController(LeafSystem):
     """Shifts the impedance set point along the wall normal to hold a commanded push.
 
-    Active from ``t_on`` (start of sinus 1) when ``enabled``; before, and with feedback
-    "none" (``enabled`` False), the shift stays zero and only the estimate is reported.
-    State: the set-point shift (3, in W, along n_W) and [lost, time below threshold,
-    losses, F_hat], updated every ``period``.
+    Active from ``t_on`` (start of sinus 1) when ``enabled``; before, the shift stays zero
+    and only the estimate is reported. State: the set-point shift (3, in W, along n_W) and
+    [lost, time below threshold, losses, F_hat, held], updated every ``period``. Disabled
+    (feedback "none", ``enabled`` False) the block has no update: the shift is zero and
+    ``force_loop`` is [0, 0, 0, F_hat, 0] with F_hat the feedback's push at the instant the
+    output is read.
 
     .. pydrake_system::
         name: ForceController
@@ -119,9 +121,21 @@ class ForceController(LeafSystem):
         self._valid = self.DeclareVectorInputPort("feedback_valid", 1)
         offset = self.DeclareDiscreteState(3)
         loop = self.DeclareDiscreteState(5)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("p_WD_offset", offset)
-        self.DeclareStateOutputPort("force_loop", loop)
+        if enabled:
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+            self.DeclareStateOutputPort("force_loop", loop)
+        else:
+            # Off (feedback "none"): no update, nothing per step. The shift stays zero and
+            # force_loop reports the feedback's push when it is read (by the 20 Hz log).
+            self.DeclareVectorOutputPort(
+                "force_loop", 5, self._report,
+                prerequisites_of_calc={self._feedback.ticket(), self._state.ticket()})
+
+    def _report(self, context, output):
+        F_hat = push_from_force(self._feedback.Eval(context).tolist(),
+                                rotation_from_quaternion(self._state.Eval(context)[0:4]))
+        output.set_value([0.0, 0.0, 0.0, F_hat, 0.0])
 
     def _update(self, context, discrete_state):
         x = self._state.Eval(context)
