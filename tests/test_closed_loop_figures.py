@@ -69,6 +69,7 @@ def test_readme_headline_figures_are_the_default_run(wind_45_run):
     text = " ".join(section.split())
     summary = wind_45_run.summary
     raw, methods = summary["metrics"]["rmse_raw"], summary["methods"]
+    assert summary["methods_replayed"] is True and methods  # a plain run replays them
     expected = {
         r"RMSE over state-3": raw["total"],
         r"N total \(x": raw["x"],

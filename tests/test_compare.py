@@ -106,6 +106,17 @@ def test_report_numbers_equal_those_recomputed_from_the_logs(compared):
         assert f"{np.mean(baseline):.3f}" in report
 
 
+def test_the_methods_are_replayed_once_by_the_benchmark_not_by_each_summary(compared):
+    """The benchmark replays every method itself; its runs' summaries do not (a second replay
+    was about a quarter of its time), and say so. A plain run still replays them."""
+    out, result = compared
+    summary = json.loads((out / "runs" / "s0" / "wind_45" / "summary.json").read_text())
+    assert summary["methods_replayed"] is False and summary["methods"] == {}
+    assert result["scenarios"]["wind_45"]["methods"]["thesis"]["total"]["mean"] > 0
+    from hexsep.studies.runner import run_key
+    assert run_key("h", plots=False, methods=False) != run_key("h", plots=False)
+
+
 def test_a_second_compare_reuses_the_runs(compared):
     out, first = compared
     again = run_compare(["wind_45", "no_disturbance"], out, seeds=2, methods=METHODS,

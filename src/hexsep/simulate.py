@@ -160,9 +160,13 @@ def _other_fit(separator_state) -> dict | None:
 
 def summarize(
     scenario: Scenario, series: dict, *, separator_state, wall_time: float, simulated: float,
-    diverged: SimulationDiverged | None,
+    diverged: SimulationDiverged | None, replay_methods: bool = True,
 ) -> dict:
-    """The JSON summary: metrics, separation diagnostics, phase times, speed."""
+    """The JSON summary: metrics, separation diagnostics, phase times, speed.
+
+    ``replay_methods`` False leaves ``methods`` empty (``methods_replayed`` False): a study
+    that replays the methods itself (``hexsep compare``) does not pay for it twice.
+    """
     starts = phase_start_times(scenario.trajectory)
     interaction = series["phase"] == INTERACTION
     diagnostics = separator_state.diagnostics
@@ -188,7 +192,9 @@ def summarize(
         "force_control": {"feedback": scenario.force_control.feedback,
                           "feedforward": scenario.controller.feedforward,
                           **force_control_metrics(series)},
-        "methods": _compare_methods(scenario, series) if interaction.any() else {},
+        "methods": (_compare_methods(scenario, series)
+                    if interaction.any() and replay_methods else {}),
+        "methods_replayed": replay_methods,
         # What the methods believed, beside the plant's values they stand for.
         "estimator_model": {"believed": model_summary(believed_model(scenario)),
                             "plant": model_summary(believed_model(scenario, exact=True))},
@@ -209,11 +215,12 @@ def summarize(
 def Simulate(
     scenario: Scenario, *, out_dir: str | Path | None = None, meshcat=None,
     record: str | Path | None = None, progress: bool = False, plots: bool = True,
-    realtime_rate: float = 0.0,
+    realtime_rate: float = 0.0, replay_methods: bool = True,
 ) -> RunResult:
     """Runs ``scenario`` in closed loop and writes its results under ``out_dir`` (if given).
 
-    Writes ``timeseries.csv``, ``summary.json``, PNG plots (``plots``) and, with
+    Writes ``timeseries.csv``, ``summary.json`` (with every method replayed on the run,
+    unless ``replay_methods`` is False), PNG plots (``plots``) and, with
     ``record``, a self-contained Meshcat replay. A run that diverges still
     writes what it computed, then raises :class:`SimulationDiverged`.
     """
@@ -271,7 +278,7 @@ def Simulate(
     separator_state = separator.state(separator.GetMyContextFromRoot(context))
     summary = summarize(
         scenario, series, separator_state=separator_state, wall_time=wall_time,
-        simulated=context.get_time(), diverged=diverged,
+        simulated=context.get_time(), diverged=diverged, replay_methods=replay_methods,
     )
     result = RunResult(scenario, series, summary, loop=loop, separator_state=separator_state)
     recording = None

@@ -58,14 +58,15 @@ def source_hash() -> str:
     return digest.hexdigest()
 
 
-def run_key(scenario_hash: str, *, plots: bool) -> str:
+def run_key(scenario_hash: str, *, plots: bool, methods: bool = True) -> str:
     """The sweep's skip key: the resolved scenario, the package source, the output flags.
 
     Two runs with equal keys write the same files; a change of any of the three (a
-    scenario field, any line of hexsep, ``--no-plots``) gives another key, so the run is
-    redone rather than reused.
+    scenario field, any line of hexsep, ``--no-plots`` or the summary's method replays)
+    gives another key, so the run is redone rather than reused.
     """
-    text = json.dumps({"scenario": scenario_hash, "source": source_hash(), "plots": plots})
+    text = json.dumps({"scenario": scenario_hash, "source": source_hash(), "plots": plots,
+                       "methods": methods})
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -165,8 +166,11 @@ def run_scenario(
     force: bool = False,
     overrides: tuple[str, ...] = (),
     plots: bool = True,
+    methods: bool = True,
 ) -> dict:
     """Runs scenario ``name`` into ``out_root/name`` unless done; returns its record.
+
+    ``methods`` False: the summary does not replay the methods (the caller does).
 
     The record is a plain dict: name, status (one of STATUSES), out_dir, wall_time [s],
     error ('' unless failed or diverged) and, when a summary exists, its metrics. Never raises.
@@ -181,7 +185,7 @@ def run_scenario(
     key = None
     try:
         scenario = LoadScenario(name, overrides=list(overrides))
-        key = run_key(ScenarioHash(scenario), plots=plots)
+        key = run_key(ScenarioHash(scenario), plots=plots, methods=methods)
         check_output_dir(out, "run folder")
         if not force and finished_key(out) == key:
             record["status"] = "skipped"
@@ -193,7 +197,7 @@ def run_scenario(
                 out.mkdir(parents=True, exist_ok=True)
                 (out / MARKER).touch()  # hexsep's folder, even if the run is stopped here
                 write_text(out / "scenario.yaml", DumpScenario(scenario))
-                Simulate(scenario, out_dir=out, plots=plots)
+                Simulate(scenario, out_dir=out, plots=plots, replay_methods=methods)
                 record["status"] = "done"
                 _add_key(out, key)
     except SimulationDiverged as e:

@@ -202,7 +202,10 @@ def run_case(key: str, out_root: str, *, name: str, seed: int, seed_index: int,
         overrides.append(f"{{duration: {duration!r}}}")
     run_dir = Path(out_root) / name
     force = force or (run_dir.is_dir() and not _has_oracle_columns(run_dir))
-    record = run_scenario(name, out_root, force=force, overrides=tuple(overrides), plots=False)
+    # The summary does not replay the methods: replay_errors below does, once (both replays
+    # together were about 23 % of the benchmark's time).
+    record = run_scenario(name, out_root, force=force, overrides=tuple(overrides), plots=False,
+                          methods=False)
     record.pop("summary", None)
     record.update(key=key, name=name, seed=seed, seed_index=seed_index, drawn=drawn)
     if record["status"] in ("done", "skipped"):
