@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
-from pydrake.multibody.tree import BodyIndex
 from scipy.stats import chi2
 
 from hexsep.params import AeroParams, HexarotorParams
@@ -100,7 +99,7 @@ def test_wind_along_x_on_a_yawed_body_gives_the_right_force_in_B():
     # F_B = rho/2 * 2 * 0.04 * (0, -2, 0) = (0, -0.098, 0) N, F_W = (+0.098, 0, 0) N.
     aero = AeroParams(drag_area=[0.01, 0.04, 0.05], p_BCp=[0, 0, 0], rotor_drag=0.0,
                       rotor_inflow_drag=0.0)
-    system = AerodynamicWrench(aero=aero, hexarotor=H, body_index=BodyIndex(1))
+    system = AerodynamicWrench(aero=aero, hexarotor=H)
     context = system.CreateDefaultContext()
     system.GetInputPort("plant_state").FixValue(context, _state(yaw=math.pi / 2))
     system.GetInputPort("rotor_speeds").FixValue(context, np.full(6, 760.0))
@@ -110,8 +109,10 @@ def test_wind_along_x_on_a_yawed_body_gives_the_right_force_in_B():
     np.testing.assert_allclose(system.GetOutputPort("F_aero_W").Eval(context),
                                [0.5 * 1.225 * 2 * 0.04 * 2, 0.0, 0.0], atol=1e-14)
     np.testing.assert_allclose(system.GetOutputPort("v_wind_W").Eval(context), [2.0, 0, 0])
-    applied = system.GetOutputPort("spatial_force").Eval(context)[0]
-    np.testing.assert_allclose(applied.F_Bq_W.translational(), [0.098, 0.0, 0.0], atol=1e-14)
+    # The plant's generalized force: [torque; force] in W at the body origin (Cp there: no
+    # torque).
+    np.testing.assert_allclose(system.GetOutputPort("generalized_force").Eval(context),
+                               [0.0, 0.0, 0.0, 0.098, 0.0, 0.0], atol=1e-14)
     # Moving with the wind: no airspeed, no force.
     system.GetInputPort("plant_state").FixValue(context, _state(yaw=math.pi / 2, v_W=(2, 0, 0)))
     np.testing.assert_allclose(system.GetOutputPort("F_aero_W").Eval(context), 0.0, atol=1e-15)

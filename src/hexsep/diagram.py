@@ -4,7 +4,8 @@ This is the only place where blocks are connected::
 
     trajectory --p_WD, v_WD--> controller --w_cmd--> hexarotor (plant, rotors, propellers, wall)
     thesis wind --generalized_force--> hexarotor    hexarotor --state--> controller, observer
-    airspeed wind, tether (when enabled) --spatial_force--> hexarotor
+    airspeed wind --generalized_force--> hexarotor
+    tether (when enabled) --spatial_force--> hexarotor
     airspeed model: wind_field --v_wind_W--> wind (aerodynamics) <--state, rotor_speeds-- hexarotor
     wind --v_wind_W--> power_sensor <--state, rotor_speeds-- hexarotor
     hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
@@ -28,7 +29,6 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
     ExternallyAppliedSpatialForce,
-    ExternallyAppliedSpatialForceMultiplexer,
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import PrismaticJoint, SpatialInertia, UnitInertia
@@ -146,7 +146,7 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             wall=s.wall,
             plant_config=s.plant,
             control_period=period,
-            external_spatial_force=aerodynamics or s.tether.enabled,
+            external_spatial_force=s.tether.enabled,
         ),
     )
     M_model = hexarotor_allocation(h, s.controller_tilt_deg)
@@ -172,8 +172,7 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             wind_field = builder.AddNamedSystem("still_air", ConstantVectorSource(np.zeros(3)))
         wind = builder.AddNamedSystem(
             "wind",
-            AerodynamicWrench(aero=s.aero, hexarotor=h, body_index=hexarotor.body().index(),
-                              local_air=local, wall_air=s.wall_air,
+            AerodynamicWrench(aero=s.aero, hexarotor=h, local_air=local, wall_air=s.wall_air,
                               wall_y=s.wall.position_y, sample_period=s.aero.local_sample_period,
                               sample_offset=0.5 * s.plant.time_step),
         )
@@ -289,19 +288,13 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             hexarotor.GetInputPort("rotor_speed_command"),
         )
         observer_speeds = hexarotor.GetOutputPort("rotor_speeds")
-    spatial = ([wind.GetOutputPort("spatial_force")] if aerodynamics else []) + (
-        [tether.GetOutputPort("spatial_force")] if s.tether.enabled else [])
-    if len(spatial) == 2:
-        forces = builder.AddNamedSystem(
-            "disturbance_forces", ExternallyAppliedSpatialForceMultiplexer(2))
-        connect(spatial[0], forces.get_input_port(0))
-        connect(spatial[1], forces.get_input_port(1))
-        connect(forces.get_output_port(), hexarotor.GetInputPort("external_spatial_force"))
-    elif spatial:
-        connect(spatial[0], hexarotor.GetInputPort("external_spatial_force"))
-    if not aerodynamics:
-        connect(wind.GetOutputPort("generalized_force"),
-                hexarotor.GetInputPort("external_generalized_force"))
+    # Every wind enters as the free body's generalized force ([torque; force] in W at the
+    # body origin); the tether, when enabled, as a spatial force at its attachment.
+    connect(wind.GetOutputPort("generalized_force"),
+            hexarotor.GetInputPort("external_generalized_force"))
+    if s.tether.enabled:
+        connect(tether.GetOutputPort("spatial_force"),
+                hexarotor.GetInputPort("external_spatial_force"))
     if aerodynamics:
         background = wind_field.GetOutputPort("v_wind_W") if airspeed else \
             wind_field.get_output_port()

@@ -1,19 +1,17 @@
 """The airspeed aerodynamics block: body drag at the centre of pressure and each rotor's
-H-force at its hub (SPEC §3.8), as one spatial force for the plant.
+H-force at its hub (SPEC §3.8), as one generalized force (the wrench at the body origin) for
+the plant.
 
 The maths (the air's velocity at a body point, the quadratic body drag, the rotor drag linear
 in the rotor speed, and why the inflow's thrust change enters the plant here) is in
-:mod:`hexsep.physics.aerodynamics`; this block evaluates it once per plant step from the
-plant's state, the rotor speeds and the wind (uniform, or at the centre of pressure and each
+:mod:`hexsep.physics.aerodynamics`; this block evaluates it once per change of its inputs
+(the control rate: the rotor speeds move every control step) from the plant's state, the rotor speeds and the wind (uniform, or at the centre of pressure and each
 hub where the experiments' air depends on position).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from hexsep.physics.aerodynamics import (
@@ -25,14 +23,16 @@ from hexsep.physics.aerodynamics import (
     rotation_rows,
     wall_air_wrench,
 )
+from hexsep.systems.caching import DeclareArrayCache
 
 
 class AerodynamicWrench(LeafSystem):
-    """Drag of the wind on the body and rotors, as a spatial force for the plant.
+    """Drag of the wind on the body and rotors, as a generalized force for the plant.
 
-    One ``ExternallyAppliedSpatialForce`` at the body origin (the CoM) carrying the force and
-    the torque about it. ``F_aero_W`` [N], ``F_aero_B`` [N] and ``tau_aero_B`` [N m] are
-    the same wrench for logging; ``v_wind_W`` [m/s] passes the wind through.
+    ``generalized_force`` (6): [torque about the body origin (the CoM); force] in W, the free
+    body's applied generalized force. ``F_aero_W`` [N], ``F_aero_B`` [N] and ``tau_aero_B``
+    [N m] are the same wrench for the oracle and the log; ``v_wind_W`` [m/s] passes the
+    wind through. One cache entry holds the wrench for all of them.
 
     With ``local_air`` the wind input is ``v_wind_points_W`` (21): the wind at the centre of
     pressure and at each hub (``hexsep.systems.local_air``), and ``v_wind_W`` is the one at
@@ -51,14 +51,14 @@ class AerodynamicWrench(LeafSystem):
         - rotor_speeds
         - v_wind_W
         output_ports:
-        - spatial_force
+        - generalized_force
         - F_aero_W
         - F_aero_B
         - tau_aero_B
         - v_wind_W
     """
 
-    def __init__(self, *, aero, hexarotor, body_index, local_air: bool = False,
+    def __init__(self, *, aero, hexarotor, local_air: bool = False,
                  wall_air=None, wall_y: float = 0.0, sample_period: float = 0.005,
                  sample_offset: float = 0.0025):
         super().__init__()
@@ -73,43 +73,38 @@ class AerodynamicWrench(LeafSystem):
         self._speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
         self._wind = (self.DeclareVectorInputPort("v_wind_points_W", 21) if local_air
                       else self.DeclareVectorInputPort("v_wind_W", 3))
-        # A scratch force whose every field is rewritten on each call (not state): building
-        # a new ExternallyAppliedSpatialForce costs more than the aerodynamics.
-        self._applied = ExternallyAppliedSpatialForce()
-        self._applied.body_index = body_index
-        self._applied.p_BoBq_B = np.zeros(3)
         inputs = {self._state.ticket(), self._speeds.ticket(), self._wind.ticket()}
         if self._points:
             self._held = self.DeclareDiscreteState(12)
             self.DeclarePeriodicDiscreteUpdateEvent(sample_period, sample_offset, self._sample)
             self.DeclareInitializationDiscreteUpdateEvent(self._sample)
             inputs = {self.discrete_state_ticket(self._held)}
-        self.DeclareAbstractOutputPort(
-            "spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial_force, prerequisites_of_calc=inputs)
-        # The logged outputs are read at 20 Hz; they recompute the wrench (no cache entry:
-        # the plant's input, read every step, is the only per-step reader).
-        for name, part, frame in [("F_aero_W", slice(3, 6), 0), ("F_aero_B", slice(3, 6), 1),
-                                  ("tau_aero_B", slice(0, 3), 1)]:
+        # [tau_W, F_W, tau_B, F_B], computed once per change of the inputs: the plant reads it
+        # at its steps, the oracle (F_aero_W) at the control rate, the log at 20 Hz.
+        self._wrench = DeclareArrayCache(self, "wrench", 12, self._calc_wrench, inputs)
+        cached = {self._wrench.ticket()}
+        # The plant's applied generalized force of the free body is [torque about Bo; force]
+        # in W (the floating joint's velocities are [w_WB; v_WBo] in W): the wrench at the
+        # body origin, as a vector (no ExternallyAppliedSpatialForce list to build).
+        self.DeclareVectorOutputPort(
+            "generalized_force", 6, lambda c, o: o.set_value(self._wrench.Eval(c)[:6]),
+            prerequisites_of_calc=cached)
+        for name, part in [("F_aero_W", slice(3, 6)), ("F_aero_B", slice(9, 12)),
+                           ("tau_aero_B", slice(6, 9))]:
             self.DeclareVectorOutputPort(
-                name, 3, lambda c, o, part=part, frame=frame: o.set_value(
-                    self._wrenches(c)[frame][part]),
-                prerequisites_of_calc=inputs)
+                name, 3, lambda c, o, part=part: o.set_value(self._wrench.Eval(c)[part]),
+                prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
             "v_wind_W", 3, lambda c, o: o.set_value(self._wind.Eval(c)[:3]),
             prerequisites_of_calc={self._wind.ticket()})
 
-    def _wrenches(self, context):
+    def _calc_wrench(self, context) -> np.ndarray:
         if self._points:
-            held = context.get_discrete_state(self._held).get_value()
-            return held[:6].tolist(), held[6:].tolist()
-        return aerodynamic_wrench_W(self._model, self._state.Eval(context),
-                                    self._wind.Eval(context), self._speeds.Eval(context))
-
-    def _calc_spatial_force(self, context, output):
-        wrench_W, _ = self._wrenches(context)
-        self._applied.F_Bq_W = SpatialForce(np.array(wrench_W))
-        output.set_value([self._applied])
+            return context.get_discrete_state(self._held).get_value().copy()
+        wrench_W, wrench_B = aerodynamic_wrench_W(
+            self._model, self._state.Eval(context), self._wind.Eval(context),
+            self._speeds.Eval(context))
+        return np.array(wrench_W + wrench_B)
 
     def _sample(self, context, discrete_state):
         wrench_W, wrench_B = self._point_wrenches(context)
