@@ -40,6 +40,25 @@ from hexsep.validation import check_plant_config
 
 
 @dataclass
+class IdentPatternParams:
+    """A short manoeuvre flown in the hover so that the vehicle's own airspeed changes and
+    excites the drag identification (``aero_ident``; docs/methods.md). The offset of the set
+    point from the hover point, with g(theta) = 4 / (3 sqrt 3) (sin theta - sin(2 theta) / 2),
+    theta = 2 pi frequency (t - t_0), is amplitude * g(theta) over ``periods`` whole periods:
+    it starts and ends at rest (offset, velocity and acceleration 0), |g| <= 1, peak speed
+    8 / (3 sqrt 3) * 2 pi frequency * amplitude. Its samples and ``settle`` after it are kept
+    out of the hover window of the separation (the hover baseline sees the vehicle at rest).
+    """
+
+    enabled: bool = False
+    amplitude: list[float] = field(default_factory=lambda: [0.3, 0.0, 0.15])  # [m] peak, W x y z
+    frequency: float = 0.4  # [Hz]
+    periods: int = 2  # [-] whole periods flown
+    start: float = 1.0  # [s] after the hover's start
+    settle: float = 1.0  # [s] at rest after the pattern before the hover window starts
+
+
+@dataclass
 class TrajectoryParams:
     """Desired pose of the end-effector E over the thesis's phases (§4.1.3, Fig. 4.2)."""
 
@@ -66,6 +85,8 @@ class TrajectoryParams:
     gui_interval: float = 1.0  # [s] time between clicks
     slide_amplitude: float = 0.0  # [m] x reach of the slide in the interaction (0: push only)
     slide_step: float = 0.1  # [m] x change per click while sliding
+    # An identification manoeuvre in the hover (thesis kind only); off by default.
+    ident_pattern: IdentPatternParams = field(default_factory=IdentPatternParams)
 
 
 @dataclass
@@ -297,6 +318,7 @@ def ValidateScenario(s: Scenario) -> None:
             raise ConfigError(f"trajectory.{name} must be >= 0, got {value}")
     if t.square_period <= 0 or t.takeoff_duration <= 0:
         raise ConfigError("trajectory.square_period and takeoff_duration must be > 0 [s]")
+    validate_ident_pattern(s)
     validate_force_control(s)
     sp = s.separation
     if not (math.isfinite(sp.sample_period) and sp.sample_period > 0):
@@ -433,6 +455,67 @@ def validate_force_control(s: Scenario) -> None:
 
 
 TRAJECTORY_KINDS = ("thesis", "experiment")
+
+MAX_PATTERN_AMPLITUDE = 1.0
+"""[m] largest peak offset of the identification pattern along one axis (a short manoeuvre
+about the hover point)."""
+
+MAX_PATTERN_SPEED = 2.0
+"""[m/s] largest peak set-point speed of the identification pattern (the wind it is meant to
+vary is 1.9 m/s in the airspeed scenarios; the impedance lags and overshoots faster ones)."""
+
+MAX_PATTERN_PERIODS = 20
+"""[-] most periods of the identification pattern."""
+
+
+def validate_ident_pattern(s: Scenario) -> None:
+    """Raises ConfigError naming the first out-of-range field of ``trajectory.ident_pattern``:
+    its own fields always; its ties to the trajectory (inside the hover, clear of the wall
+    and the ground, the thesis kind) when it is enabled."""
+    t = s.trajectory
+    p = t.ident_pattern
+    name = "trajectory.ident_pattern"
+    if len(p.amplitude) != 3 or not all(
+            math.isfinite(a) and abs(a) <= MAX_PATTERN_AMPLITUDE for a in p.amplitude):
+        raise ConfigError(f"{name}.amplitude {p.amplitude}: allowed: 3 numbers [m] (x, y, z in "
+                          f"W), each within +-{MAX_PATTERN_AMPLITUDE:g} m")
+    if not (math.isfinite(p.frequency) and p.frequency > 0):
+        raise ConfigError(f"{name}.frequency {p.frequency} Hz: allowed: a finite number > 0 Hz")
+    if not 1 <= p.periods <= MAX_PATTERN_PERIODS:
+        raise ConfigError(f"{name}.periods {p.periods}: allowed: whole periods, 1 to "
+                          f"{MAX_PATTERN_PERIODS}")
+    for field_name in ("start", "settle"):
+        value = getattr(p, field_name)
+        if not (math.isfinite(value) and value >= 0):
+            raise ConfigError(f"{name}.{field_name} {value} s: allowed: a finite number >= 0 s")
+    from hexsep.physics.trajectory import PATTERN_PEAK_SPEED
+
+    speed = PATTERN_PEAK_SPEED * 2 * math.pi * p.frequency * math.hypot(*p.amplitude)
+    if speed > MAX_PATTERN_SPEED:
+        raise ConfigError(
+            f"{name}: peak speed {speed:.3g} m/s (frequency {p.frequency:g} Hz, amplitude "
+            f"{p.amplitude} m) is above the {MAX_PATTERN_SPEED:g} m/s allowed; allowed: "
+            f"frequency * |amplitude| <= {MAX_PATTERN_SPEED / (2 * math.pi * PATTERN_PEAK_SPEED):.3g} m/s")
+    if not p.enabled:
+        return
+    if t.kind != "thesis":
+        raise ConfigError(f"{name}.enabled true with trajectory.kind {t.kind!r}: allowed only "
+                          "with kind 'thesis' (the experiment path is flown in clicks)")
+    end = p.start + p.periods / p.frequency + p.settle
+    if end > t.hover_duration:
+        raise ConfigError(
+            f"{name}: start {p.start:g} s + periods / frequency {p.periods / p.frequency:g} s + "
+            f"settle {p.settle:g} s = {end:g} s does not fit in the hover; allowed: at most "
+            f"trajectory.hover_duration = {t.hover_duration:g} s")
+    if abs(p.amplitude[1]) > 0.5 * t.hover_gap:
+        raise ConfigError(
+            f"{name}.amplitude[1] {p.amplitude[1]:g} m (along the wall normal): allowed: "
+            f"|amplitude[1]| <= hover_gap / 2 = {0.5 * t.hover_gap:g} m, so that the tip, "
+            "which overshoots the set point, stays clear of the wall")
+    if abs(p.amplitude[2]) > 0.5 * t.hover_height:
+        raise ConfigError(
+            f"{name}.amplitude[2] {p.amplitude[2]:g} m (vertical): allowed: |amplitude[2]| <= "
+            f"hover_height / 2 = {0.5 * t.hover_height:g} m, clear of the ground")
 
 
 def hover_body_point(s: Scenario) -> list[float]:

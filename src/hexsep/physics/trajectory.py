@@ -23,6 +23,54 @@ def phase_start_times(traj: TrajectoryParams) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(durations)])
 
 
+PATTERN_SHAPE = 4.0 / (3.0 * np.sqrt(3.0))
+"""Scale of sin(theta) - sin(2 theta) / 2 to a peak of 1 (its extremes are +-3 sqrt(3) / 4, at
+theta = 2 pi / 3 and 4 pi / 3)."""
+
+PATTERN_PEAK_SPEED = 2.0 * PATTERN_SHAPE
+"""Peak |dg/dtheta| of the identification pattern's g (at theta = pi): the peak speed is this
+times 2 pi frequency |amplitude|."""
+
+
+def pattern_times(traj: TrajectoryParams, starts: np.ndarray | None = None
+                  ) -> tuple[float, float]:
+    """(start, end) [s] of the identification pattern in the hover; (t, t) when it is off."""
+    if starts is None:
+        starts = phase_start_times(traj)
+    pattern = traj.ident_pattern
+    t0 = float(starts[1]) + pattern.start
+    if not pattern.enabled or traj.kind != "thesis":
+        return t0, t0
+    return t0, t0 + pattern.periods / pattern.frequency
+
+
+def hover_window_start(traj: TrajectoryParams) -> float:
+    """[s] first sample time of the separation's hover window: the hover's start, or, with an
+    identification pattern, ``settle`` after the pattern's end (its samples stay out of the
+    hover baseline; free-flight identification still sees them)."""
+    start, end = pattern_times(traj)
+    if end == start:
+        return float(phase_start_times(traj)[1])
+    return end + traj.ident_pattern.settle
+
+
+def pattern_offset(tau: float, traj: TrajectoryParams) -> tuple[np.ndarray, np.ndarray]:
+    """(offset [m], its velocity [m/s]) in W of the identification pattern, tau [s] after its
+    start: amplitude * g(theta), theta = 2 pi f tau,
+    g = PATTERN_SHAPE (sin theta - sin(2 theta) / 2), on [0, periods / f]; zero outside (and
+    with the pattern off). g, dg/dtheta and d2g/dtheta2 are 0 at both ends."""
+    pattern = traj.ident_pattern
+    if not pattern.enabled or traj.kind != "thesis" or not (
+            0.0 <= tau <= pattern.periods / pattern.frequency):
+        return np.zeros(3), np.zeros(3)
+    omega = 2 * np.pi * pattern.frequency
+    theta = omega * tau
+    amplitude = np.asarray(pattern.amplitude, dtype=float)
+    g = PATTERN_SHAPE * (np.sin(theta) - 0.5 * np.sin(2 * theta))
+    dg = PATTERN_SHAPE * (np.cos(theta) - np.cos(2 * theta))
+    return amplitude * g, amplitude * omega * dg
+
+
 def _blend(tau: float) -> tuple[float, float]:
     """Quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and ds/dtau."""
     tau = min(max(tau, 0.0), 1.0)
@@ -37,7 +85,8 @@ def desired_state(
 
     1. takeoff: quintic from the initial tip position p_WE0 to the hover point
        (0, wall_y - hover_gap, hover_height);
-    2. hover there; 3. approach: y_d moves (quintic) to wall_y + push_depth,
+    2. hover there (with ``traj.ident_pattern`` on, :func:`pattern_offset` added);
+    3. approach: y_d moves (quintic) to wall_y + push_depth,
        behind the wall; 4. sinus1, 5. sinus2: x_d = A sin(2 pi f tau);
     6. square: x_d = A sign(sin(2 pi tau / period)); then hold.
     ``starts`` may pass :func:`phase_start_times` precomputed. ``traj.kind`` "experiment":
@@ -56,7 +105,10 @@ def desired_state(
     y_push = wall_y + traj.push_depth
     p = p_hover.copy()
     v = np.zeros(3)
-    if phase == 0:
+    if phase == 1:
+        offset, rate = pattern_offset(t - starts[1] - traj.ident_pattern.start, traj)
+        p, v = p_hover + offset, rate
+    elif phase == 0:
         s, ds = _blend(tau / traj.takeoff_duration)
         p = p_WE0 + s * (p_hover - p_WE0)
         v = ds / traj.takeoff_duration * (p_hover - p_WE0)

@@ -41,7 +41,7 @@ def reached(t, time: float, sample_period: float):
 class PhaseConfig:
     """What decides the phases; units on every line."""
 
-    hover_start: float  # [s] start of the hover window (the trajectory's hover phase)
+    hover_start: float  # [s] start of the hover window (the hover phase, after any pattern)
     calibration_samples: int  # [-] samples in state-2
     sample_period: float = SAMPLE_PERIOD  # [s] T_s
     trigger: str = "contact"  # "contact" or "scheduled"
@@ -63,13 +63,14 @@ class PhaseState:
 
 
 def phase_config(scenario) -> PhaseConfig:
-    """The separator's PhaseConfig of a ``Scenario``: hover from the trajectory's hover phase,
-    the calibration window, the trigger (the loop's block and every replay use this one)."""
-    from hexsep.physics.trajectory import phase_start_times
+    """The separator's PhaseConfig of a ``Scenario``: hover from the trajectory's hover phase
+    (after its identification pattern and settle, when it flies one), the calibration window,
+    the trigger (the loop's block and every replay use this one)."""
+    from hexsep.physics.trajectory import hover_window_start
 
     sp = scenario.separation
     return PhaseConfig(
-        hover_start=float(phase_start_times(scenario.trajectory)[1]),
+        hover_start=hover_window_start(scenario.trajectory),
         calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period),
         sample_period=sp.sample_period, trigger=sp.trigger,
         contact_threshold=sp.contact_threshold, scheduled_time=sp.scheduled_time)

@@ -15,7 +15,12 @@ from pydrake.systems.primitives import Demultiplexer
 from pydrake.systems.primitives import TrajectorySource as DrakeTrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from hexsep.physics.trajectory import experiment_clicks, phase_start_times
+from hexsep.physics.trajectory import (
+    PATTERN_SHAPE,
+    experiment_clicks,
+    pattern_times,
+    phase_start_times,
+)
 from hexsep.scenario import ForceControlParams, TrajectoryParams
 
 # The sinusoids are written as Taylor polynomials of this degree on pieces short enough that
@@ -47,13 +52,24 @@ def _sine_coefficients(amplitude: float, omega: float, tau_0: float) -> list[flo
     return coefficients
 
 
+def _pattern_coefficients(centre: float, scale: float, omega: float, tau_0: float
+                          ) -> list[float]:
+    """Taylor coefficients in s of centre + scale (sin(omega tau) - sin(2 omega tau) / 2) at
+    tau = tau_0 + s (the identification pattern's g, :func:`pattern_offset`)."""
+    coefficients = np.add(_sine_coefficients(scale, omega, tau_0),
+                          _sine_coefficients(-0.5 * scale, 2 * omega, tau_0))
+    coefficients[0] += centre
+    return coefficients.tolist()
+
+
 def set_point_trajectory(
     traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float
 ) -> tuple[PiecewisePolynomial, PiecewisePolynomial]:
     """(p_WD(t) [m], phase(t)) as PiecewisePolynomials equal to :func:`desired_state`.
 
     Take-off and approach are quintics, hover and the square wave constants (exact); the
-    sinusoids are Taylor pieces (error below 1e-15 m). Its time derivative is v_WD. The
+    sinusoids and the hover's identification pattern (when on) are Taylor pieces (error below
+    1e-15 m). Its time derivative is v_WD. The
     square wave switches exactly at its half periods (``desired_state`` evaluates
     sign(sin(.)) there, which is 0 or a rounding-dependent sign at those instants only).
     Beyond the end, Drake holds the last value, as ``desired_state`` does.
@@ -79,6 +95,18 @@ def set_point_trajectory(
         for point, end in zip(points, ends, strict=True):
             add([[v] for v in point], end)
         return PiecewisePolynomial(pieces, breaks), _phase_trajectory(starts)
+    t_0, t_1 = pattern_times(traj, starts)
+    if t_1 > t_0:
+        add([[x_h], [y_h], [z_h]], t_0)
+        pattern = traj.ident_pattern
+        omega = 2 * np.pi * pattern.frequency
+        duration = t_1 - t_0
+        count = int(np.ceil(2 * omega * duration / _SINE_STEP))  # the 2 omega term sets it
+        for k in range(count):
+            tau_0 = duration * k / count
+            add([_pattern_coefficients(centre, PATTERN_SHAPE * a, omega, tau_0)
+                 for centre, a in zip((x_h, y_h, z_h), pattern.amplitude, strict=True)],
+                t_0 + duration * (k + 1) / count)
     add([[x_h], [y_h], [z_h]], starts[2])
     if traj.approach_duration:
         add([[x_h], _quintic_coefficients(y_h, y_push, traj.approach_duration), [z_h]],
