@@ -52,3 +52,50 @@ def test_unknown_scenario_and_missing_file():
         LoadScenario("nope")
     with pytest.raises(ConfigError, match="does not exist"):
         LoadScenario(filename="/no/such/file.yaml")
+
+
+ON = "enabled: true, "
+
+
+@pytest.mark.parametrize("pattern, message", [
+    ("{frequency: 0.0}", r"ident_pattern\.frequency 0\.0 Hz: allowed: a finite number > 0"),
+    ("{frequency: -0.2}", r"ident_pattern\.frequency -0\.2 Hz"),
+    ("{frequency: .inf}", r"ident_pattern\.frequency must be a finite number"),
+    ("{amplitude: [0.3, 0.0]}", r"ident_pattern\.amplitude \[0\.3, 0\.0\]: allowed: 3 numbers"),
+    ("{amplitude: [1.5, 0.0, 0.0]}", r"ident_pattern\.amplitude .*within \+-1 m"),
+    ("{periods: 0}", r"ident_pattern\.periods 0: allowed: whole periods, 1 to 20"),
+    ("{periods: 1.5}", r"ident_pattern\.periods must be an integer"),
+    ("{start: -1.0}", r"ident_pattern\.start -1\.0 s: allowed: a finite number >= 0"),
+    ("{settle: -0.5}", r"ident_pattern\.settle -0\.5 s"),
+    ("{frequency: 1.0}", r"ident_pattern: peak speed 6\.49 m/s .* above the 2 m/s allowed"),
+    # the ties to the trajectory, checked when the pattern is flown
+    (f"{{{ON}periods: 2}}", r"ident_pattern: start 1 s \+ periods / frequency 10 s \+ settle "
+                            r"1 s = 12 s does not fit in the hover; allowed: at most "
+                            r"trajectory\.hover_duration = 10 s"),
+    (f"{{{ON}amplitude: [0.0, 0.15, 0.0]}}", r"ident_pattern\.amplitude\[1\] 0\.15 m \(along "
+                                             r"the wall normal\): allowed: \|amplitude\[1\]\| "
+                                             r"<= hover_gap / 2 = 0\.1 m"),
+    (f"{{{ON}amplitude: [0.0, 0.0, 0.6]}}", r"ident_pattern\.amplitude\[2\] 0\.6 m \(vertical\)"
+                                            r": allowed: \|amplitude\[2\]\| <= hover_height / 2"),
+])
+def test_bad_identification_pattern_is_refused_in_one_line(pattern, message):
+    with pytest.raises(ConfigError, match=message) as refused:
+        LoadScenario("gust_45", overrides=[f"{{trajectory: {{ident_pattern: {pattern}}}}}"])
+    assert "\n" not in str(refused.value)
+
+
+def test_identification_pattern_on_the_experiment_path_is_refused():
+    with pytest.raises(ConfigError, match=r"ident_pattern\.enabled true with trajectory\.kind "
+                                          r"'experiment': allowed only with kind 'thesis'"):
+        LoadScenario("exp1", overrides=["{trajectory: {ident_pattern: {enabled: true}}}"])
+
+
+def test_identification_pattern_is_off_by_default_and_on_in_gust_45_ident():
+    from hexsep.separation.phases import phase_config
+
+    assert not LoadScenario("gust_45").trajectory.ident_pattern.enabled
+    assert phase_config(LoadScenario("gust_45")).hover_start == 8.0
+    s = LoadScenario("gust_45_ident")
+    assert s.trajectory.ident_pattern.enabled
+    # the hover window starts after the pattern (8 + 1 + 5 s) and its settle (1 s)
+    assert phase_config(s).hover_start == pytest.approx(15.0)

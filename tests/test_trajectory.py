@@ -107,3 +107,103 @@ def test_experiment_trajectory_source_plays_the_clicks(traj):
         p, v, _ = desired_state(t, traj, p_WE0=P_WE0, wall_y=5.0)
         np.testing.assert_allclose(position.value(t).ravel(), p, atol=1e-12)
         np.testing.assert_allclose(position.EvalDerivative(t, 1).ravel(), v, atol=1e-9)
+
+
+# The identification pattern in the hover: amplitude * g(2 pi f tau), g = 4 / (3 sqrt 3)
+# (sin theta - sin(2 theta) / 2), one period of 5 s from 1 s into the hover ---------------
+def _pattern_traj(**fields):
+    from hexsep.scenario import IdentPatternParams
+
+    return TrajectoryParams(ident_pattern=IdentPatternParams(enabled=True, **fields))
+
+
+PATTERN = _pattern_traj()  # amplitude [0.6, 0, 0.3] m, 0.2 Hz, 1 period, start 1 s
+HOVER_POINT = np.array([0.0, 5.0 - TRAJ.hover_gap, TRAJ.hover_height])
+T_0 = 8.0 + 1.0  # take-off 8 s, then start 1 s
+
+
+@pytest.mark.parametrize("tau, g, dg", [
+    (0.0, 0.0, 0.0),  # at rest at its start
+    (1.25, 4 / (3 * np.sqrt(3)), 4 / (3 * np.sqrt(3))),  # theta = pi/2: K (1 - 0), K (0 + 1)
+    (5.0 / 3.0, 1.0, 0.0),  # theta = 2 pi/3: the peak, g = K 3 sqrt(3)/4 = 1, at rest
+    (2.5, 0.0, -8 / (3 * np.sqrt(3))),  # theta = pi: through the centre at the peak speed
+    (10.0 / 3.0, -1.0, 0.0),  # theta = 4 pi/3: the other peak
+    (5.0, 0.0, 0.0),  # at rest at its end
+])
+def test_pattern_position_and_velocity_at_chosen_times(tau, g, dg):
+    p, v, phase = desired_state(T_0 + tau, PATTERN, p_WE0=P_WE0, wall_y=5.0)
+    amplitude = np.array([0.6, 0.0, 0.3])
+    omega = 2 * np.pi * 0.2
+    assert phase == 1
+    np.testing.assert_allclose(p, HOVER_POINT + g * amplitude, atol=1e-12)
+    np.testing.assert_allclose(v, dg * omega * amplitude, atol=1e-12)
+
+
+def test_pattern_starts_and_ends_at_rest_continuously():
+    """Offset, velocity and acceleration are 0 at both ends: the offset grows as tau^3."""
+    h = 1e-3
+    for t_end, inside in [(T_0, T_0 + h), (T_0 + 5.0, T_0 + 5.0 - h)]:
+        for t in (t_end - h, t_end, t_end + h):
+            p, v, _ = desired_state(t, PATTERN, p_WE0=P_WE0, wall_y=5.0)
+            # g ~ K theta^3 / 2 near the ends: 1.5e-9 m and 3.6e-6 m/s at theta = 2 pi f h
+            assert np.abs(p - HOVER_POINT).max() < 1e-8
+            assert np.abs(v).max() < 1e-5
+        p_in, v_in, _ = desired_state(inside, PATTERN, p_WE0=P_WE0, wall_y=5.0)
+        assert np.abs(v_in).max() > 0  # and it does move inside
+
+
+def test_pattern_peaks_at_its_amplitude_with_zero_mean_and_the_stated_peak_speed():
+    from hexsep.physics.trajectory import PATTERN_PEAK_SPEED
+
+    t = np.linspace(T_0, T_0 + 5.0, 20001)
+    states = [desired_state(ti, PATTERN, p_WE0=P_WE0, wall_y=5.0) for ti in t]
+    offset = np.array([s[0] for s in states]) - HOVER_POINT
+    speed = np.linalg.norm([s[1] for s in states], axis=1)
+    np.testing.assert_allclose(offset.max(axis=0), [0.6, 0.0, 0.3], rtol=1e-6)
+    np.testing.assert_allclose(offset.min(axis=0), [-0.6, 0.0, -0.3], rtol=1e-6)
+    np.testing.assert_allclose(offset.mean(axis=0), 0.0, atol=1e-4)
+    peak = PATTERN_PEAK_SPEED * 2 * np.pi * 0.2 * np.hypot(0.6, 0.3)
+    assert speed.max() == pytest.approx(peak, rel=1e-6) and peak == pytest.approx(1.2978, 1e-4)
+
+
+def test_pattern_velocity_is_the_derivative_of_position():
+    for t in np.linspace(T_0 + 0.1, T_0 + 4.9, 13):
+        h = 1e-6
+        p_plus = desired_state(t + h, PATTERN, p_WE0=P_WE0, wall_y=5.0)[0]
+        p_minus = desired_state(t - h, PATTERN, p_WE0=P_WE0, wall_y=5.0)[0]
+        v = desired_state(t, PATTERN, p_WE0=P_WE0, wall_y=5.0)[1]
+        np.testing.assert_allclose(v, (p_plus - p_minus) / (2 * h), atol=1e-7)
+
+
+def test_pattern_is_off_by_default_and_the_hover_holds_still():
+    for t in np.linspace(8.0, 18.0 - 1e-6, 101):
+        p, v, _ = _at(t)
+        np.testing.assert_allclose(p, HOVER_POINT)
+        np.testing.assert_allclose(v, 0.0)
+
+
+@pytest.mark.parametrize("traj", [PATTERN, _pattern_traj(
+    amplitude=[-0.3, 0.05, 0.2], frequency=0.7, periods=3, start=0.5, settle=0.0)])
+def test_trajectory_source_plays_the_pattern_exactly(traj):
+    """The Drake block's PiecewisePolynomial (Taylor pieces) equals desired_state at the
+    separation's sample times and at random times, and its derivative equals v_WD."""
+    from hexsep.systems.trajectory import set_point_trajectory
+
+    position, _ = set_point_trajectory(traj, p_WE0=P_WE0, wall_y=5.0)
+    starts = phase_start_times(traj)
+    samples = np.arange(0.0, starts[3], 0.05)  # take-off, hover (pattern), approach
+    random = np.random.default_rng(2).uniform(starts[1], starts[2], 300)
+    for t in np.concatenate([samples, random]):
+        p, v, _ = desired_state(t, traj, p_WE0=P_WE0, wall_y=5.0)
+        np.testing.assert_allclose(position.value(t).ravel(), p, atol=1e-13)
+        np.testing.assert_allclose(position.EvalDerivative(t, 1).ravel(), v, atol=1e-12)
+
+
+def test_the_separation_hover_window_starts_after_the_pattern_and_its_settle():
+    from hexsep.physics.trajectory import hover_window_start, pattern_times
+
+    assert hover_window_start(TRAJ) == 8.0
+    assert pattern_times(PATTERN) == (9.0, 14.0)
+    assert hover_window_start(PATTERN) == pytest.approx(15.0)
+    assert hover_window_start(_pattern_traj(periods=2, frequency=0.4, settle=0.5)) == \
+        pytest.approx(8.0 + 1.0 + 5.0 + 0.5)

@@ -51,9 +51,9 @@ class IdentPatternParams:
     """
 
     enabled: bool = False
-    amplitude: list[float] = field(default_factory=lambda: [0.3, 0.0, 0.15])  # [m] peak, W x y z
-    frequency: float = 0.4  # [Hz]
-    periods: int = 2  # [-] whole periods flown
+    amplitude: list[float] = field(default_factory=lambda: [0.6, 0.0, 0.3])  # [m] peak, W x y z
+    frequency: float = 0.2  # [Hz] (peak set-point speed 1.30 m/s with the default amplitude)
+    periods: int = 1  # [-] whole periods flown
     start: float = 1.0  # [s] after the hover's start
     settle: float = 1.0  # [s] at rest after the pattern before the hover window starts
 
