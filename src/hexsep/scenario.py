@@ -490,12 +490,13 @@ def validate_ident_pattern(s: Scenario) -> None:
             raise ConfigError(f"{name}.{field_name} {value} s: allowed: a finite number >= 0 s")
     from hexsep.physics.trajectory import PATTERN_PEAK_SPEED
 
-    speed = PATTERN_PEAK_SPEED * 2 * math.pi * p.frequency * math.hypot(*p.amplitude)
+    rate = 2 * math.pi * PATTERN_PEAK_SPEED  # peak speed per (frequency * |amplitude|)
+    speed = rate * p.frequency * math.hypot(*p.amplitude)
     if speed > MAX_PATTERN_SPEED:
         raise ConfigError(
             f"{name}: peak speed {speed:.3g} m/s (frequency {p.frequency:g} Hz, amplitude "
             f"{p.amplitude} m) is above the {MAX_PATTERN_SPEED:g} m/s allowed; allowed: "
-            f"frequency * |amplitude| <= {MAX_PATTERN_SPEED / (2 * math.pi * PATTERN_PEAK_SPEED):.3g} m/s")
+            f"frequency * |amplitude| <= {MAX_PATTERN_SPEED / rate:.3g} m/s")
     if not p.enabled:
         return
     if t.kind != "thesis":
