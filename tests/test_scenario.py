@@ -99,3 +99,21 @@ def test_identification_pattern_is_off_by_default_and_on_in_gust_45_ident():
     assert s.trajectory.ident_pattern.enabled
     # the hover window starts after the pattern (8 + 1 + 5 s) and its settle (1 s)
     assert phase_config(s).hover_start == pytest.approx(15.0)
+
+
+def test_a_disabled_pattern_has_its_own_fields_checked_but_not_its_ties():
+    # 5 periods at 0.2 Hz (25 s) do not fit in the 10 s hover, and exp1 is an experiment
+    # path: both load while the pattern is off, and are refused once it is on (above)
+    assert LoadScenario("gust_45", overrides=["{trajectory: {ident_pattern: {periods: 5}}}"])
+    assert LoadScenario("exp1", overrides=["{trajectory: {ident_pattern: {periods: 5}}}"])
+    with pytest.raises(ConfigError, match=r"ident_pattern\.frequency"):
+        LoadScenario("exp1", overrides=["{trajectory: {ident_pattern: {frequency: 0.0}}}"])
+
+
+def test_gust_45_ident_is_gust_45_with_the_pattern_on():
+    from hexsep.scenario import DumpScenario
+
+    ident = LoadScenario("gust_45_ident")
+    plain = LoadScenario("gust_45", overrides=["{trajectory: {ident_pattern: {enabled: true}}}"])
+    ident.name, ident.description = plain.name, plain.description
+    assert DumpScenario(ident) == DumpScenario(plain)

@@ -207,3 +207,20 @@ def test_the_separation_hover_window_starts_after_the_pattern_and_its_settle():
     assert hover_window_start(PATTERN) == pytest.approx(15.0)
     assert hover_window_start(_pattern_traj(periods=2, frequency=0.4, settle=0.5)) == \
         pytest.approx(8.0 + 1.0 + 5.0 + 0.5)
+
+
+def test_trajectory_block_outputs_the_pattern_at_the_sample_times():
+    """The Drake block itself (p_WD, v_WD ports) against desired_state, every 50 ms."""
+    from hexsep.systems.trajectory import TrajectorySource
+
+    block = TrajectorySource(PATTERN, p_WE0=P_WE0, wall_y=5.0)
+    context = block.CreateDefaultContext()
+    p_port, v_port = block.GetOutputPort("p_WD"), block.GetOutputPort("v_WD")
+    moved = 0.0
+    for t in np.arange(8.0, 18.0 + 1e-9, 0.05):
+        context.SetTime(t)
+        p, v, _ = desired_state(t, PATTERN, p_WE0=P_WE0, wall_y=5.0)
+        np.testing.assert_allclose(p_port.Eval(context), p, atol=1e-13)
+        np.testing.assert_allclose(v_port.Eval(context), v, atol=1e-12)
+        moved = max(moved, float(np.abs(v).max()))
+    assert moved > 1.0  # the x velocity peaks at 8 / (3 sqrt 3) * 2 pi 0.2 * 0.6 = 1.16 m/s
