@@ -77,6 +77,9 @@ ON = "enabled: true, "
                                              r"<= hover_gap / 2 = 0\.1 m"),
     (f"{{{ON}amplitude: [0.0, 0.0, 0.6]}}", r"ident_pattern\.amplitude\[2\] 0\.6 m \(vertical\)"
                                             r": allowed: \|amplitude\[2\]\| <= hover_height / 2"),
+    (f"{{{ON}start: 3.0}}}}, separation: {{trigger: scheduled, scheduled_time: 12.0",
+     r"separation\.scheduled_time 12 s is not after the start of the hover window, 17 s "
+     r"\(after trajectory\.ident_pattern and its settle\).*allowed: > 17 s"),
 ])
 def test_bad_identification_pattern_is_refused_in_one_line(pattern, message):
     with pytest.raises(ConfigError, match=message) as refused:

@@ -488,7 +488,7 @@ def validate_ident_pattern(s: Scenario) -> None:
         value = getattr(p, field_name)
         if not (math.isfinite(value) and value >= 0):
             raise ConfigError(f"{name}.{field_name} {value} s: allowed: a finite number >= 0 s")
-    from hexsep.physics.trajectory import PATTERN_PEAK_SPEED
+    from hexsep.physics.trajectory import PATTERN_PEAK_SPEED, phase_start_times
 
     rate = 2 * math.pi * PATTERN_PEAK_SPEED  # peak speed per (frequency * |amplitude|)
     speed = rate * p.frequency * math.hypot(*p.amplitude)
@@ -517,6 +517,13 @@ def validate_ident_pattern(s: Scenario) -> None:
         raise ConfigError(
             f"{name}.amplitude[2] {p.amplitude[2]:g} m (vertical): allowed: |amplitude[2]| <= "
             f"hover_height / 2 = {0.5 * t.hover_height:g} m, clear of the ground")
+    sp = s.separation
+    window = float(phase_start_times(t)[1]) + end
+    if sp.trigger == "scheduled" and sp.scheduled_time <= window:
+        raise ConfigError(
+            f"separation.scheduled_time {sp.scheduled_time:g} s is not after the start of the "
+            f"hover window, {window:g} s (after {name} and its settle): the hover baseline "
+            f"would have no sample; allowed: > {window:g} s")
 
 
 def hover_body_point(s: Scenario) -> list[float]:
