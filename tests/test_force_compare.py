@@ -135,3 +135,26 @@ def test_cli_closed_loop_refuses_an_unknown_scenario(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "unknown scenario(s) nope" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_a_seed_draws_the_uncertain_parts_the_same_for_every_feedback():
+    """As in hexsep compare: seed index 0 is gust_45 as written; index 1 draws the wind, the
+    gust and the estimator's mismatch (the draw of compare's own function), the same for
+    every feedback of that seed, so the feedbacks meet the same air."""
+    from hexsep.scenario import LoadScenario
+    from hexsep.studies.force_control.run import scenario_grid
+    from hexsep.studies.uncertain import uncertain_overrides
+
+    scenario = LoadScenario("gust_45")
+    grid = scenario_grid(scenario, seeds=2, methods=["aero_ident"], feedforward=(False,))
+    first = [v for v in grid if v.seed == scenario.seed]
+    second = [v for v in grid if v.seed == scenario.seed + 1]
+    assert {v.drawn for v in first} == {()}
+    expected = tuple(uncertain_overrides(scenario, 1))
+    assert expected and {v.drawn for v in second} == {expected}
+    assert [v.label for v in second] == ["none", "raw", "separated-aero_ident", "truth"]
+    v = second[0]
+    assert v.overrides()[:len(expected)] == expected and v.overrides()[-1] == (
+        f"{{seed: {scenario.seed + 1}}}")
+    drawn = LoadScenario("gust_45", overrides=list(v.overrides()))
+    assert drawn.wind.gusts[0].peak != scenario.wind.gusts[0].peak

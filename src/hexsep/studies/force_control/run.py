@@ -42,6 +42,9 @@ class Variant:
     method: str | None  # the separation method (the scenario's own when None)
     feedforward: bool
     seed: int
+    # The seed's draw of the scenario's uncertain parts (:mod:`hexsep.studies.uncertain`),
+    # the same for every feedback of one seed, so that the feedbacks meet the same air.
+    drawn: tuple[str, ...] = ()
 
     @property
     def label(self) -> str:
@@ -49,7 +52,7 @@ class Variant:
         return f"{source}{'+ff' if self.feedforward else ''}"
 
     def overrides(self) -> tuple[str, ...]:
-        out = [f"{{force_control: {{feedback: {self.feedback}}}}}",
+        out = [*self.drawn, f"{{force_control: {{feedback: {self.feedback}}}}}",
                f"{{controller: {{feedforward: {str(self.feedforward).lower()}}}}}",
                f"{{seed: {self.seed}}}"]
         if self.method is not None:
@@ -68,6 +71,20 @@ def variants(
             for method in (methods if source == "separated" else [None]):
                 out.extend(Variant(source, method, ff, seed) for seed in seeds)
     return out
+
+
+def scenario_grid(scenario, *, seeds: int, methods: list[str],
+                  feedforward: tuple[bool, ...] = (False, True)) -> list[Variant]:
+    """:func:`variants` of ``scenario`` over seed indices 0 .. seeds - 1: seed index k runs
+    with the scenario's seed + k and, as in ``hexsep compare``, draws the uncertain parts
+    (index 0: the scenario as written)."""
+    from dataclasses import replace
+
+    from hexsep.studies.uncertain import uncertain_overrides
+
+    drawn = {scenario.seed + k: tuple(uncertain_overrides(scenario, k)) for k in range(seeds)}
+    return [replace(v, drawn=drawn[v.seed]) for v in variants(
+        methods=methods, seeds=list(drawn), feedforward=feedforward)]
 
 
 def _calls(names, variant_list, out_dir: Path, force: bool, plots: bool, duration):
@@ -100,7 +117,8 @@ def collect(
     """Runs the grid in parallel into ``out_dir/runs``; returns the result (:func:`summarize_runs`).
 
     ``names`` default to DEFAULT_SCENARIOS that exist in scenarios/; ``methods`` to every
-    registered separation method. Seeds are the scenario's own seed + 0 .. seeds - 1.
+    registered separation method. Seeds are the scenario's own seed + 0 .. seeds - 1, each
+    drawing the scenario's uncertain parts as ``hexsep compare`` does (:func:`scenario_grid`).
     ``duration`` [s] shortens every run (tests).
     """
     from hexsep.scenario import LoadScenario, ScenarioNames
@@ -127,9 +145,8 @@ def collect(
     out_dir = Path(out_dir)
     all_calls, all_where = [], []
     for name in present:
-        base_seed = LoadScenario(name).seed
-        grid = variants(methods=methods, seeds=[base_seed + k for k in range(seeds)],
-                        feedforward=feedforward)
+        grid = scenario_grid(LoadScenario(name), seeds=seeds, methods=methods,
+                             feedforward=feedforward)
         calls, where = _calls([name], grid, out_dir, force, plots, duration)
         all_calls += calls
         all_where += where
@@ -183,7 +200,8 @@ def summarize_runs(runs: list[dict]) -> dict:
                                                    for m in items])
         rows.append(row)
     where = [{"scenario": run["scenario"], "variant": run["variant"].label,
-              "seed": run["variant"].seed, "status": run["record"]["status"],
+              "seed": run["variant"].seed, "drawn": list(run["variant"].drawn),
+              "status": run["record"]["status"],
               "out_dir": run["record"].get("out_dir")} for run in runs]
     return {"rows": rows, "failures": failures,
             "targets": targets(rows), "runs": where}
