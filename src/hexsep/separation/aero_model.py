@@ -57,15 +57,50 @@ from hexsep.physics.rotor_power import profile_power_coefficient
 from hexsep.separation.calibration_fit import CalibrationFitEstimator, WindowFitState
 from hexsep.separation.ica import SeparationError
 from hexsep.separation.model import EstimatorParams
+from hexsep.separation.model_bank import (
+    BankState,
+    WalkBank,
+    gaussian_log_likelihood,
+    imm_step,
+    initial_bank_state,
+    matched_variance,
+    noise_sample,
+)
 from hexsep.separation.phases import CALIBRATION, HOVER, INTERACTION, TAKEOFF
 from hexsep.separation.physics import HoverFigures, hover_figures, lever_arm_gain
 from hexsep.separation.stream import SampleRecord, pass_through, register_estimator
 
-WIND_STEP = 0.05
-"""[m/s] standard deviation of the wind's change per sample in the filter (random walk): 1 m/s
-per second, the 1-cosine gusts of gust_45 build up 3 m/s over 1.5 s. Chosen between 0.02 and
-0.05 on seed 0 of gust_45, wind_shift and no_disturbance (separation error 1.067 / 0.608 /
-0.161 N with 0.02, 0.197 / 0.302 / 0.189 N with 0.05): the one setting tried on the benchmark."""
+WIND_LEVELS = (0.003, 0.02, 0.1)
+"""[m/s] the wind's random-walk rates per sample (T_s = 0.05 s) of the wind filters' model
+bank (:mod:`hexsep.separation.model_bank`), from the winds the vehicle is built for:
+0.003 (0.06 m/s per second) a steady mean wind's drift, the rate the identification used
+alone (it keeps the vehicle's own motion, not a wind change, explaining the force);
+0.1 (2 m/s per second) the rate of a strong change: moderate Dryden turbulence at 1 m
+(MIL-F-8785C, sigma_u 0.75 m/s over L_u / V ~ 12 s, sigma_w 0.38 m/s over L_w / V ~ 1.6 s:
+sigma sqrt(2 T_s / tau) = 0.07 / 0.10 m/s per sample) and a 3 m/s 1-cosine gust built over
+1.5 s (peak rate 3 pi / 3 = 3.1 m/s per second, 0.16 m/s per sample); 0.02 between them
+(geometric steps of about 6 and 5). Replaces one fixed rate (0.05 in contact, 0.003 while
+identifying), each a compromise between lagging a gust and following the telemetry noise."""
+
+WIND_STAY = 0.95
+"""[-] the Markov switching prior's probability that the wind keeps its model from one sample
+to the next: a mean sojourn of 20 samples (1 s), the build-up time of a gust; the other
+models share the remaining 5 %, so a model left for a while is found again within a few
+samples when the innovations call for it."""
+
+NOISE_FORGETTING = 1.0 / 200.0
+"""[-] weight of each sample in the telemetry noise's covariance matching (an exponential
+memory of 200 samples, 10 s: several hundred innovations, so one variance estimate is good to
+about 10 %, and a gust of 1-2 s moves it little)."""
+
+NOISE_BOUNDS = (0.5, 2.0)
+"""[-] the matched telemetry noise's standard deviation stays within these multiples of the
+believed one (EstimatorParams.power_noise). The bank's likelihoods are only as right as R:
+with the default mismatch's 30 % low noise (0.35 W believed, 0.5 W in the plant) every
+innovation looks too large, and the fastest walk, whose S is largest, won in steady wind and
+in no wind (no_disturbance seed 0: probabilities 0.08 / 0.08 / 0.83 at the contact, rotor
+inflow drag scale 4.6 against the plant's 1.29). A factor two either way covers a datasheet's
+noise figure; beyond it the believed model is wrong in more than its noise."""
 
 WIND_PRIOR_STD = 3.0
 """[m/s] the initial wind's standard deviation per axis (nothing known)."""
@@ -73,9 +108,12 @@ WIND_PRIOR_STD = 3.0
 JACOBIAN_STEP = 0.01
 """[m/s] finite-difference step of the power Jacobian."""
 
-MAX_STEP = 0.1
+MAX_STEP = 0.3
 """[m/s] the largest change of the wind estimate in one sample (a trust region: a linearised
-jump of several m/s from the first samples lands in another root of the quadratic terms)."""
+jump of several m/s from the first samples lands in another root of the quadratic terms):
+three standard deviations of the fastest model's walk (WIND_LEVELS), so that the trust region
+does not cap a change the bank believes (at 0.1 m/s it held the clairvoyant's wind 2 m/s per
+second behind a gust's 3.1)."""
 
 # Column layout of one window sample: power 6, speeds 6, q 4, w 3, v 3, tau 3, F 3 (F last, as
 # the separator's F_prio view takes the last three columns).
@@ -90,6 +128,8 @@ class AeroWindowState(WindowFitState):
 
     v_w: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     P: NDArray[np.float64] = field(default_factory=lambda: WIND_PRIOR_STD**2 * np.eye(3))
+    bank: BankState | None = None  # the wind bank's models (None: not started)
+    power_var: float | None = None  # matched telemetry noise variance [W^2] (None: believed)
     forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     # The models the filter runs with once identified (None: the estimator's believed ones).
     power_model: Any = None
@@ -107,6 +147,8 @@ class AeroModelFit:
     F_model0: NDArray[np.float64]  # (3,) the drag model's hover mean [N] in B
     L: NDArray[np.float64]  # (3, 6) lever_arm's gain
     samples: int = 0
+    bank: BankState | None = None  # the wind bank's models
+    power_var: float | None = None  # matched telemetry noise variance [W^2]
     power_model: Any = None  # identified models (None: the believed ones)
     drag_model: Any = None
     use_model: bool = True
@@ -115,6 +157,9 @@ class AeroModelFit:
         return {**self.hover.to_dict(), "v_w": self.v_w.tolist(),
                 "v_w_std": np.sqrt(np.diag(self.P)).tolist(),
                 "F_model0": self.F_model0.tolist(),
+                "wind_model_probabilities": None if self.bank is None else self.bank.mu.tolist(),
+                "power_noise_matched": None if self.power_var is None
+                else math.sqrt(self.power_var),
                 "samples": self.samples}
 
 
@@ -175,8 +220,13 @@ class AeroModelEstimator(CalibrationFitEstimator):
     reads = ("F", "tau", "rotor_speeds", "q_WB", "w_B", "v_B", "rotor_power")
 
     def __init__(self, *, seed: int = 0, model: EstimatorParams | None = None,
-                 power_noise: float | None = None, p_BE=None) -> None:
+                 power_noise: float | None = None, p_BE=None,
+                 wind_bank: WalkBank | None = None) -> None:
         super().__init__(seed=seed, model=model)
+        if wind_bank is not None and not isinstance(wind_bank, WalkBank):
+            raise ValueError(f"aero_model wind_bank must be a WalkBank (rates [m/s] per sample "
+                             f"and a stay probability), got {wind_bank!r}")
+        self.wind_bank = wind_bank or WalkBank(WIND_LEVELS, WIND_STAY)
         # the tool tip: a given one (a log's vehicle) wins over the believed model's
         self.p_BE = np.asarray(self.model.p_BE if p_BE is None else p_BE, dtype=float)
         self.power_model = PowerModel(self.model)
@@ -186,30 +236,50 @@ class AeroModelEstimator(CalibrationFitEstimator):
             raise ValueError(f"aero_model power_noise must be a positive number [W], "
                              f"got {power_noise!r}")
         self.R = float(sigma) ** 2 * np.eye(6)
+        self.power_var_bounds = tuple((b * float(sigma)) ** 2 for b in NOISE_BOUNDS)
 
     def window_sample(self, record: SampleRecord) -> NDArray[np.float64]:
         return np.concatenate([record.rotor_power, record.rotor_speeds, record.q_WB,
                                record.w_B, record.v_B, record.tau, record.F])
 
-    def wind_step(self, v_w, P, sample, power_model=None):
-        """(v_w, P) after one EKF step on the sample's six powers."""
+    def matched_power_var(self, power_var, sample) -> float:
+        """The telemetry noise variance [W^2] after one covariance-matching sample
+        (:func:`model_bank.matched_variance`, NOISE_FORGETTING, within NOISE_BOUNDS)."""
+        previous = self.R[0, 0] if power_var is None else power_var
+        return matched_variance(previous, sample, NOISE_FORGETTING, *self.power_var_bounds)
+
+    def wind_step(self, v_w, P, sample, power_model=None, bank=None, power_var=None):
+        """(v_w, P, bank, power_var) after one cycle of the wind bank
+        (:func:`model_bank.imm_step`) on the sample's six powers: per walk rate of
+        ``wind_bank`` one EKF update linearised at that model's mixed wind, its step inside
+        the MAX_STEP trust region, with R = power_var I (None: the believed noise); (v_w, P)
+        the bank's output; power_var then matched to the innovations. ``bank`` None: every
+        model starts at (v_w, P)."""
         power_model = power_model or self.power_model
+        bank = initial_bank_state(self.wind_bank, v_w, P) if bank is None else bank
+        R = (self.R[0, 0] if power_var is None else power_var) * np.eye(6)
         R_WB = rotation_from_quaternion(sample[_Q])
         v_B, w_B, speeds = sample[_V], sample[_W], sample[_SPEEDS]
-        P = P + WIND_STEP**2 * np.eye(3)
-        winds = v_w + np.vstack([np.zeros(3), JACOBIAN_STEP * np.eye(3)])  # (4, 3)
-        powers = power_model.powers(winds @ R_WB - v_B, w_B, speeds)  # R^T v per row
-        base = powers[0]
-        J = (powers[1:] - base).T / JACOBIAN_STEP  # (6, 3)
-        S = J @ P @ J.T + self.R
-        K = np.linalg.solve(S, J @ P).T
-        step = K @ (sample[_POWER] - base)
-        norm = float(np.linalg.norm(step))
-        if norm > MAX_STEP:  # a trust region: the powers are quadratic in the in-plane flow
-            step = step * (MAX_STEP / norm)
-        v_w = v_w + step
-        I_KJ = np.eye(3) - K @ J
-        return v_w, I_KJ @ P @ I_KJ.T + K @ self.R @ K.T
+
+        def update(x0, P_prior):
+            winds = x0 + np.vstack([np.zeros(3), JACOBIAN_STEP * np.eye(3)])  # (4, 3)
+            powers = power_model.powers(winds @ R_WB - v_B, w_B, speeds)  # R^T v per row
+            base = powers[0]
+            J = (powers[1:] - base).T / JACOBIAN_STEP  # (6, 3)
+            nu = sample[_POWER] - base
+            JPJ = J @ P_prior @ J.T
+            S = JPJ + R
+            K = np.linalg.solve(S, J @ P_prior).T
+            step = K @ nu
+            norm = float(np.linalg.norm(step))
+            if norm > MAX_STEP:  # a trust region: the powers are quadratic in the in-plane flow
+                step = step * (MAX_STEP / norm)
+            I_KJ = np.eye(3) - K @ J
+            return (x0 + step, I_KJ @ P_prior @ I_KJ.T + K @ R @ K.T,
+                    gaussian_log_likelihood(nu, S), noise_sample(nu, JPJ))
+
+        bank, s = imm_step(bank, self.wind_bank, np.ones(3, bool), update)
+        return (*bank.combined(), bank, self.matched_power_var(power_var, s))
 
     def model_force(self, v_w, sample, drag_model=None) -> NDArray[np.float64]:
         """F_a,model [N] in B of the wind v_w (W) for the sample's state."""
@@ -226,11 +296,14 @@ class AeroModelEstimator(CalibrationFitEstimator):
         interaction sample costs no more than a sample); then as CalibrationFitEstimator."""
         if record.phase in (HOVER, CALIBRATION):
             sample = self.window_sample(record)
-            v_w, P = self.wind_step(state.v_w, state.P, sample, state.power_model)
+            v_w, P, bank, power_var = self.wind_step(state.v_w, state.P, sample,
+                                                     state.power_model, state.bank,
+                                                     state.power_var)
             forces = state.forces
             if record.phase == HOVER:
                 forces = np.vstack([forces, self.model_force(v_w, sample, state.drag_model)])
-            state = replace(state, v_w=v_w, P=P, forces=forces)
+            state = replace(state, v_w=v_w, P=P, bank=bank, power_var=power_var,
+                            forces=forces)
         elif record.phase == INTERACTION and not state.fitted:
             try:
                 state = replace(state, fit=self.fit_running(state), fitted=True)
@@ -244,7 +317,8 @@ class AeroModelEstimator(CalibrationFitEstimator):
         # The model's hover mean from the hover's second half (the filter has converged).
         F_model0 = state.forces[len(state.forces) // 2:].mean(axis=0)
         L = lever_arm_gain(self.p_BE, hover.p_BA, hover.Sigma_F, hover.R_tau)
-        return AeroModelFit(hover, state.v_w, state.P, F_model0, L,
+        return AeroModelFit(hover, state.v_w, state.P, F_model0, L, bank=state.bank,
+                            power_var=state.power_var,
                             power_model=state.power_model, drag_model=state.drag_model,
                             use_model=state.use_model)
 
@@ -257,7 +331,8 @@ class AeroModelEstimator(CalibrationFitEstimator):
 
     def advance_fit(self, fit: AeroModelFit, record: SampleRecord):
         sample = self.window_sample(record)
-        v_w, P = self.wind_step(fit.v_w, fit.P, sample, fit.power_model)
+        v_w, P, bank, power_var = self.wind_step(fit.v_w, fit.P, sample, fit.power_model,
+                                                 fit.bank, fit.power_var)
         F = np.asarray(record.F, dtype=float)
         m = self.model_force(v_w, sample, fit.drag_model) - fit.F_model0  # the air's change
         if not fit.use_model:
@@ -265,7 +340,7 @@ class AeroModelEstimator(CalibrationFitEstimator):
         dF = F - fit.hover.F0 - m
         dtau = np.asarray(record.tau, float) - fit.hover.tau0 - np.cross(fit.hover.p_BA, m)
         F_inte_hat = fit.L @ np.concatenate([dtau, dF])
-        return (replace(fit, v_w=v_w, P=P, samples=fit.samples + 1), F_inte_hat,
+        return (replace(fit, v_w=v_w, P=P, bank=bank, power_var=power_var, samples=fit.samples + 1), F_inte_hat,
                 F - F_inte_hat)
 
 
@@ -302,14 +377,26 @@ if no contact has been declared meanwhile: the contact trigger fires at a 1 N ju
 last samples before it already carry a growing contact force (gust_45 seed 0: F_obse - F_aero
 0.30 N RMS along y over the hover window, 0.02 N in the take-off); they are dropped."""
 
-IDENT_WIND_STEP = 0.003
-"""[m/s] the wind's random walk per sample while identifying (0.06 m/s per second): slower
-than WIND_STEP, so that the vehicle's own motion, not a wind change, explains the force changes
-it makes (with WIND_STEP the filter followed the approach's 1 m/s with the wind: rotor drag
-scale 2.35 against the plant's 0.80 on gust_45 seed 0). Chosen on gust_45 seed 0 between 0.01
-and 0.003 (separation 0.436 / 0.413 N before the contact re-zero); rechecked on the held-out
-scenarios (docs/methods.md): 0.003 / 0.01 / 0.03 give 0.203 / 0.209 / 0.222 N on gust_30_cop
-and 0.253 / 0.268 / 0.300 N on shift_60_gust."""
+IDENT_WIND_LEVELS = WIND_LEVELS
+"""[m/s] the wind's random-walk rates per sample of the identification's model bank: those
+of the contact's filter. A single slow walk (0.003 m/s per sample, the slow model here) had
+to be slower than a fast one (0.05), so that the vehicle's own motion, not a wind change,
+explained the force changes it makes (with 0.05 the filter followed the approach's 1 m/s with
+the wind: rotor drag scale 2.35 against the plant's 0.80 on gust_45 seed 0); but in
+turbulence it left 0.37-0.47 N of the free-flight force unexplained and the air model was
+refused. In the bank the slow model wins while the wind is steady, the known motion included,
+as the single slow walk did; the fast one where the powers say the wind moves."""
+
+IDENT_MOTION_GATE = 0.15
+"""[m/s] while the body's own speed |v_B| exceeds this, the identification's model set is its
+slow walk alone (a variable-structure multiple-model estimator: the model set follows what is
+known, Li & Bar-Shalom, "Multiple-model estimation with variable structure", IEEE Trans.
+Automatic Control 41(4), 1996). The vehicle's own known motion must be explained by the
+parameters, not by a wind change: with the full bank through the take-off (0.5-1.1 m/s) the
+middle walk won (probability 0.67) and carried the take-off's airspeed as wind (0.87 m/s
+error along y, rotor inflow drag scale 5.0 against the plant's 1.29 on no_disturbance seed 0).
+0.15 m/s lies above the hover's own motion in turbulence (at most 0.09 m/s over 8-18 s of
+turbulence_severe seed 0) and below the take-off's and the approach's (0.2 m/s)."""
 
 IEKF_ITERATIONS = 8
 """Most relinearisations of one identification update (the first samples, from a wind known
@@ -329,9 +416,10 @@ class IdentState(AeroWindowState):
     x: NDArray[np.float64] | None = None
     Px: NDArray[np.float64] | None = None
     ident_samples: int = 0
+    ident_bank: BankState | None = None  # the identification's bank (None: not started)
     pending: tuple = ()  # the last IDENT_DELAY free-flight samples, not yet used
     ident_failure: str = ""  # why the identification stopped ("" while it runs or ran)
-    force_sq: float = 0.0  # sum of |F_obse - F_model|^2 after each update, second half [N^2]
+    force_sq: float = 0.0  # sum of |F_obse - F_model|^2 after each update [N^2]
     force_n: int = 0
     residual_sum: NDArray[np.float64] = field(default_factory=lambda: np.zeros(6))  # [W]
     residual_count: int = 0  # calibration samples in residual_sum
@@ -361,8 +449,16 @@ class AeroIdentEstimator(AeroModelEstimator):
     """
 
     def __init__(self, *, seed: int = 0, model: EstimatorParams | None = None,
-                 power_noise: float | None = None, p_BE=None) -> None:
-        super().__init__(seed=seed, model=model, power_noise=power_noise, p_BE=p_BE)
+                 power_noise: float | None = None, p_BE=None,
+                 wind_bank: WalkBank | None = None,
+                 ident_wind_bank: WalkBank | None = None) -> None:
+        super().__init__(seed=seed, model=model, power_noise=power_noise, p_BE=p_BE,
+                         wind_bank=wind_bank)
+        if ident_wind_bank is not None and not isinstance(ident_wind_bank, WalkBank):
+            raise ValueError(f"aero_ident ident_wind_bank must be a WalkBank (rates [m/s] per "
+                             f"sample and a stay probability), got {ident_wind_bank!r}")
+        self.ident_wind_bank = ident_wind_bank or WalkBank(IDENT_WIND_LEVELS, WIND_STAY)
+        self._ident_slow_bank = WalkBank(self.ident_wind_bank.levels[:1], 1.0)
         positions = rotor_positions(self.model.arm_length)
         axes = rotor_axes(math.radians(self.model.tilt_deg))
         self._G_d = rotor_drag_matrices(positions, axes, 1.0, 0.0)
@@ -404,27 +500,62 @@ class AeroIdentEstimator(AeroModelEstimator):
             J[:, j] = (self.predict(xj, sample) - base) / steps[j]
         return base, J
 
-    def ident_step(self, x, Px, sample):
-        """(x, Px) after one augmented iterated-EKF step on (P, F_obse): the update is
-        relinearised at its own result (Gauss-Newton on the prior and the sample) while the
-        wind moves by more than IEKF_TOL, at most IEKF_ITERATIONS times; no trust region, so
-        the covariance stays that of the step taken."""
+    @staticmethod
+    def moving(sample) -> bool:
+        """True while the body's own speed exceeds IDENT_MOTION_GATE."""
+        return float(np.linalg.norm(sample[_V])) > IDENT_MOTION_GATE
+
+    def ident_step(self, x, Px, sample, bank=None, power_var=None):
+        """(x, Px, bank) after one cycle of the identification's wind bank
+        (:func:`model_bank.imm_step`; ``bank`` None: every model starts at (x, Px)): per walk
+        rate of the wind an augmented iterated-EKF update on (P, F_obse) from that model's
+        mixed state, relinearised at its own result (Gauss-Newton on the prior and the
+        sample) while the wind moves by more than IEKF_TOL, at most IEKF_ITERATIONS times; no
+        trust region, so the covariance stays that of the step taken. A model's likelihood is
+        that of its innovation at its prior (the first linearisation); (x, Px) the output.
+        The powers' noise is power_var (None: the believed), matched to the power
+        innovations as in :meth:`wind_step`. While the body moves faster than
+        IDENT_MOTION_GATE the model set is the slowest walk alone (every model then restarts
+        from it). Returns (x, Px, bank, power_var)."""
         n = len(x)
-        prior = x
-        Px = Px + np.diag(np.concatenate([np.full(3, IDENT_WIND_STEP**2), PARAM_WALK**2]))
+        bank = initial_bank_state(self.ident_wind_bank, x, Px) if bank is None else bank
+        R_aug = self._R_aug.copy()
+        if power_var is not None:
+            R_aug[:6, :6] = power_var * np.eye(6)
         z = np.concatenate([sample[_POWER], sample[_F]])
-        xi = prior
-        for _ in range(IEKF_ITERATIONS):
-            h, J = self.jacobian(xi, sample)
-            S = J @ Px @ J.T + self._R_aug
-            K = np.linalg.solve(S, J @ Px).T
-            new = prior + K @ (z - h - J @ (prior - xi))
-            moved = float(np.linalg.norm(new[:3] - xi[:3]))
-            xi = new
-            if moved < IEKF_TOL:
-                break
-        I_KJ = np.eye(n) - K @ J
-        return xi, I_KJ @ Px @ I_KJ.T + K @ self._R_aug @ K.T
+        param_walk = np.diag(np.concatenate([np.zeros(3), PARAM_WALK**2]))
+
+        def update(prior, P_prior):
+            P_prior = P_prior + param_walk
+            xi = prior
+            log_likelihood = None
+            for _ in range(IEKF_ITERATIONS):
+                h, J = self.jacobian(xi, sample)
+                JPJ = J @ P_prior @ J.T
+                S = JPJ + R_aug
+                if log_likelihood is None:
+                    log_likelihood = gaussian_log_likelihood(z - h, S)
+                    statistic = noise_sample((z - h)[:6], JPJ[:6, :6])
+                K = np.linalg.solve(S, J @ P_prior).T
+                new = prior + K @ (z - h - J @ (prior - xi))
+                moved = float(np.linalg.norm(new[:3] - xi[:3]))
+                xi = new
+                if moved < IEKF_TOL:
+                    break
+            I_KJ = np.eye(n) - K @ J
+            return (xi, I_KJ @ P_prior @ I_KJ.T + K @ R_aug @ K.T, log_likelihood,
+                    statistic)
+
+        walking = np.arange(n) < 3  # the wind walks by the bank's rates; theta by PARAM_WALK
+        if self.moving(sample):
+            slow = BankState(bank.means[:1], bank.covariances[:1], np.ones(1))
+            slow, s = imm_step(slow, self._ident_slow_bank, walking, update)
+            r = len(bank.mu)
+            bank = BankState(np.repeat(slow.means, r, axis=0),
+                             np.repeat(slow.covariances, r, axis=0), np.eye(r)[0])
+        else:
+            bank, s = imm_step(bank, self.ident_wind_bank, walking, update)
+        return (*bank.combined(), bank, self.matched_power_var(power_var, s))
 
     def initial_state(self) -> IdentState:
         x = np.concatenate([np.zeros(3), self._believed])
@@ -437,6 +568,8 @@ class AeroIdentEstimator(AeroModelEstimator):
         fit_rms = math.sqrt(state.force_sq / state.force_n) if state.force_n else None
         report = {"samples": state.ident_samples, "status": "identified", "parameters": {},
                   "force_residual_rms": fit_rms,
+                  "wind_model_probabilities": None if state.ident_bank is None
+                  else state.ident_bank.mu.tolist(),
                   "believed": dict(zip(IDENT_NAMES, self._believed.tolist(), strict=True))}
         if state.ident_failure or state.ident_samples == 0:
             cause = state.ident_failure or "no free-flight sample"
@@ -476,8 +609,11 @@ class AeroIdentEstimator(AeroModelEstimator):
         # (aero_model's F_model0 is their mean over the hover's second half).
         forces = np.array([self.model_force(v_w, row, drag) for row in state.prio]
                           ).reshape(-1, 3)
+        # The contact's bank starts from the identification's wind models (same rates).
+        bank = (state.ident_bank.part(slice(0, 3)) if state.ident_bank is not None
+                and self.ident_wind_bank.levels == self.wind_bank.levels else None)
         return replace(state, power_model=power, drag_model=drag, ident=report, v_w=v_w, P=P,
-                       forces=forces, use_model=use_model)
+                       bank=bank, forces=forces, use_model=use_model)
 
     def update(self, state: IdentState, record: SampleRecord):
         free = record.phase in (TAKEOFF, HOVER)
@@ -490,11 +626,13 @@ class AeroIdentEstimator(AeroModelEstimator):
             sample = None
         if sample is not None:
             try:
-                x, Px = self.ident_step(state.x, state.Px, sample)
+                x, Px, bank, power_var = self.ident_step(state.x, state.Px, sample,
+                                                         state.ident_bank, state.power_var)
                 if not (np.all(np.isfinite(x)) and np.all(np.isfinite(Px))):
                     raise ArithmeticError("the identification filter left the finite numbers")
                 r = sample[_F] - self.predict(x, sample)[6:]
-                state = replace(state, x=x, Px=Px, ident_samples=state.ident_samples + 1,
+                state = replace(state, x=x, Px=Px, ident_bank=bank, power_var=power_var,
+                                ident_samples=state.ident_samples + 1,
                                 force_sq=state.force_sq + float(r @ r),
                                 force_n=state.force_n + 1)
             except (ArithmeticError, np.linalg.LinAlgError) as e:
