@@ -1,6 +1,7 @@
-"""Recheck the constants chosen on benchmark runs (WIND_STEP, IDENT_WIND_STEP, EASI_STEP) on
-held-out runs: each method replayed on each run's log with the constant varied, the scenario's
-believed model (the default mismatch) unless said exact.
+"""Recheck the constants chosen on benchmark runs (the wind banks' WIND_LEVELS and WIND_STAY,
+IDENT_MOTION_GATE, NOISE_FORGETTING, EASI_STEP) on held-out runs: each method replayed on each
+run's log with the constant varied, the scenario's believed model (the default mismatch) unless
+said exact.
 
     HEXSEP_SCENARIOS=scenarios_heldout hexsep simulate --scenario gust_30_cop --out R/gust_30_cop
     HEXSEP_SCENARIOS=scenarios_heldout hexsep simulate --scenario shift_60_gust --out R/shift_60_gust
@@ -21,12 +22,17 @@ from hexsep.scenario import LoadScenario, believed_model
 from hexsep.separation.phases import phase_config
 from hexsep.separation.replay import method_errors, replay
 
+LEVELS = [(0.003, 0.02, 0.05), (0.003, 0.02, 0.1), (0.003, 0.02, 0.2), (0.01, 0.05, 0.2)]
+"""Model sets tried for both wind banks (the contact's and the identification's)."""
+
 CASES = [
     ("hover_baseline", None, None, None, False),
     ("lever_arm", None, None, None, False),
-    *[("aero_model (exact)", aero_model, "WIND_STEP", v, True) for v in (0.02, 0.05, 0.08)],
-    *[("aero_ident", aero_model, "WIND_STEP", v, False) for v in (0.02, 0.05, 0.08)],
-    *[("aero_ident", aero_model, "IDENT_WIND_STEP", v, False) for v in (0.003, 0.01, 0.03)],
+    *[("aero_model (exact)", aero_model, "WIND_LEVELS", v, True) for v in LEVELS],
+    *[("aero_ident", aero_model, "WIND_LEVELS", v, False) for v in LEVELS],
+    *[("aero_ident", aero_model, "WIND_STAY", v, False) for v in (0.9, 0.95, 0.98)],
+    *[("aero_ident", aero_model, "IDENT_MOTION_GATE", v, False) for v in (0.1, 0.15, 0.3)],
+    *[("aero_ident", aero_model, "NOISE_FORGETTING", v, False) for v in (1 / 50, 1 / 200, 1 / 800)],
     *[("online_ica", online_ica, "EASI_STEP", v, False) for v in (1e-4, 5e-4, 2e-3)],
 ]
 
@@ -44,6 +50,8 @@ def main(runs: list[str]) -> None:
         defaults = online_ica.OnlineICAEstimator.__init__.__kwdefaults__
         if module:
             setattr(module, constant, value)
+            if constant == "WIND_LEVELS":  # the identification's bank has the same rates
+                module.IDENT_WIND_LEVELS = value
             if constant == "EASI_STEP":  # bound as the constructor's default
                 defaults["step"] = value
         try:
@@ -55,8 +63,13 @@ def main(runs: list[str]) -> None:
         finally:
             if module:
                 setattr(module, constant, saved)
+                if constant == "WIND_LEVELS":
+                    module.IDENT_WIND_LEVELS = saved
                 defaults["step"] = online_ica.EASI_STEP
-        what = f"{constant} = {value:g}" + (" (chosen)" if value == saved else "") if module else ""
+        what = ""
+        if module:
+            shown = value if isinstance(value, tuple) else f"{value:g}"
+            what = f"{constant} = {shown}" + (" (chosen)" if value == saved else "")
         print(f"| {label} | {what} | " + " | ".join(cells) + " |")
 
 

@@ -10,8 +10,11 @@ v_i = R_WB^T v_w - v_B + p_BPi x w_B (B) and, by momentum theory with the nomina
 
 The six measured P_i give a nonlinear least-squares problem for the 3-D v_w; it is solved
 recursively: one Gauss-Newton step per sample with a random-walk prior on v_w (an extended
-Kalman filter: R = sigma_P^2 I, sigma_P the nominal telemetry noise 0.5 W; Q = q I with
-q = (WIND_STEP)^2 per sample; a numerical 6x3 Jacobian). The aerodynamic wrench then follows
+Kalman filter, a numerical 6x3 Jacobian), the walk's rate not fixed but adapted to the wind
+met: an interacting multiple-model bank of three rates (WIND_LEVELS, weighted by their
+innovation likelihoods, :mod:`hexsep.separation.model_bank`), and R = sigma_P^2 I with
+sigma_P^2 matched to the innovations (covariance matching from the believed telemetry noise,
+within NOISE_BOUNDS). The aerodynamic wrench then follows
 from the nominal drag model (:func:`aerodynamics.aerodynamic_wrench`: body drag at the
 centre of pressure, rotor H-forces). Its deviation from its own hover mean,
 m = F_a,model(v_w_hat) - mean_hover F_a,model, is the prior mean of the air's deviation in
@@ -224,7 +227,7 @@ class AeroModelEstimator(CalibrationFitEstimator):
                  wind_bank: WalkBank | None = None) -> None:
         super().__init__(seed=seed, model=model)
         if wind_bank is not None and not isinstance(wind_bank, WalkBank):
-            raise ValueError(f"aero_model wind_bank must be a WalkBank (rates [m/s] per sample "
+            raise ValueError(f"{self.name} wind_bank must be a WalkBank (rates [m/s] per sample "
                              f"and a stay probability), got {wind_bank!r}")
         self.wind_bank = wind_bank or WalkBank(WIND_LEVELS, WIND_STAY)
         # the tool tip: a given one (a log's vehicle) wins over the believed model's
@@ -340,7 +343,8 @@ class AeroModelEstimator(CalibrationFitEstimator):
         dF = F - fit.hover.F0 - m
         dtau = np.asarray(record.tau, float) - fit.hover.tau0 - np.cross(fit.hover.p_BA, m)
         F_inte_hat = fit.L @ np.concatenate([dtau, dF])
-        return (replace(fit, v_w=v_w, P=P, bank=bank, power_var=power_var, samples=fit.samples + 1), F_inte_hat,
+        return (replace(fit, v_w=v_w, P=P, bank=bank, power_var=power_var,
+                        samples=fit.samples + 1), F_inte_hat,
                 F - F_inte_hat)
 
 

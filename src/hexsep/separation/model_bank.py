@@ -91,8 +91,8 @@ class WalkBank:
                                and not isinstance(v, bool) and math.isfinite(v) and v > 0
                                for v in levels)
                 and all(a < b for a, b in zip(levels, levels[1:], strict=False))):
-            raise ValueError(f"WalkBank.levels must be one or more positive finite rates in increasing "
-                             f"order, got {self.levels!r}")
+            raise ValueError(f"WalkBank.levels must be one or more positive finite rates in "
+                             f"increasing order, got {self.levels!r}")
         if not (isinstance(self.stay, (int, float)) and not isinstance(self.stay, bool)
                 and 0.0 < self.stay <= 1.0 and (len(levels) == 1 or self.stay < 1.0)):
             raise ValueError(f"WalkBank.stay must be a probability in (0, 1) (1 only for a single "
