@@ -79,10 +79,10 @@ bank (:mod:`hexsep.separation.model_bank`), from the winds the vehicle is built 
 0.003 (0.06 m/s per second) a steady mean wind's drift, the rate the identification used
 alone (it keeps the vehicle's own motion, not a wind change, explaining the force);
 0.1 (2 m/s per second) the rate of a strong change: moderate Dryden turbulence at 1 m
-(MIL-F-8785C, sigma_u 0.75 m/s over L_u / V ~ 12 s, sigma_w 0.38 m/s over L_w / V ~ 1.6 s:
-sigma sqrt(2 T_s / tau) = 0.07 / 0.10 m/s per sample) and a 3 m/s 1-cosine gust built over
-1.5 s (peak rate 3 pi / 3 = 3.1 m/s per second, 0.16 m/s per sample); 0.02 between them
-(geometric steps of about 6 and 5). Replaces one fixed rate (0.05 in contact, 0.003 while
+(MIL-F-8785C as :mod:`hexsep.physics.dryden` builds it, W20 3.8 m/s, 1.9 m/s airspeed: the
+standard deviation of its change per sample is 0.068 / 0.083 / 0.115 m/s along u / v / w)
+and a 3 m/s 1-cosine gust built over 1.5 s (peak rate 3 pi / 3 = 3.1 m/s per second, 0.16 m/s
+per sample); 0.02 between them (geometric steps of about 6 and 5). Replaces one fixed rate (0.05 in contact, 0.003 while
 identifying), each a compromise between lagging a gust and following the telemetry noise."""
 
 WIND_STAY = 0.95
@@ -100,9 +100,9 @@ NOISE_BOUNDS = (0.5, 2.0)
 """[-] the matched telemetry noise's standard deviation stays within these multiples of the
 believed one (EstimatorParams.power_noise). The bank's likelihoods are only as right as R:
 with the default mismatch's 30 % low noise (0.35 W believed, 0.5 W in the plant) every
-innovation looks too large, and the fastest walk, whose S is largest, won in steady wind and
-in no wind (no_disturbance seed 0: probabilities 0.08 / 0.08 / 0.83 at the contact, rotor
-inflow drag scale 4.6 against the plant's 1.29). A factor two either way covers a datasheet's
+innovation looks too large, and the fastest walk, whose S is largest, won in still air
+(aero_ident on no_disturbance seed 0: probabilities 0.08 / 0.08 / 0.83 at the end of the
+run; 0.41 / 0.39 / 0.20 with the noise matched). A factor two either way covers a datasheet's
 noise figure; beyond it the believed model is wrong in more than its noise."""
 
 WIND_PRIOR_STD = 3.0
@@ -388,8 +388,9 @@ to be slower than a fast one (0.05), so that the vehicle's own motion, not a win
 explained the force changes it makes (with 0.05 the filter followed the approach's 1 m/s with
 the wind: rotor drag scale 2.35 against the plant's 0.80 on gust_45 seed 0); but in
 turbulence it left 0.37-0.47 N of the free-flight force unexplained and the air model was
-refused. In the bank the slow model wins while the wind is steady, the known motion included,
-as the single slow walk did; the fast one where the powers say the wind moves."""
+refused. In the bank the slow model wins while the wind is steady and the fast one where
+the powers say the wind moves; the vehicle's own motion is kept from the wind by
+IDENT_MOTION_GATE."""
 
 IDENT_MOTION_GATE = 0.15
 """[m/s] while the body's own speed |v_B| exceeds this, the identification's model set is its
@@ -510,7 +511,7 @@ class AeroIdentEstimator(AeroModelEstimator):
         return float(np.linalg.norm(sample[_V])) > IDENT_MOTION_GATE
 
     def ident_step(self, x, Px, sample, bank=None, power_var=None):
-        """(x, Px, bank) after one cycle of the identification's wind bank
+        """(x, Px, bank, power_var) after one cycle of the identification's wind bank
         (:func:`model_bank.imm_step`; ``bank`` None: every model starts at (x, Px)): per walk
         rate of the wind an augmented iterated-EKF update on (P, F_obse) from that model's
         mixed state, relinearised at its own result (Gauss-Newton on the prior and the
