@@ -82,8 +82,9 @@ alone (it keeps the vehicle's own motion, not a wind change, explaining the forc
 (MIL-F-8785C as :mod:`hexsep.physics.dryden` builds it, W20 3.8 m/s, 1.9 m/s airspeed: the
 standard deviation of its change per sample is 0.068 / 0.083 / 0.115 m/s along u / v / w)
 and a 3 m/s 1-cosine gust built over 1.5 s (peak rate 3 pi / 3 = 3.1 m/s per second, 0.16 m/s
-per sample); 0.02 between them (geometric steps of about 6 and 5). Replaces one fixed rate (0.05 in contact, 0.003 while
-identifying), each a compromise between lagging a gust and following the telemetry noise."""
+per sample); 0.02 between them (geometric steps of about 6 and 5). Replaces one fixed rate
+(0.05 in contact, 0.003 while identifying), each a compromise between lagging a gust and
+following the telemetry noise."""
 
 WIND_STAY = 0.95
 """[-] the Markov switching prior's probability that the wind keeps its model from one sample
