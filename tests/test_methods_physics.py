@@ -358,13 +358,12 @@ def test_aero_model_tracks_the_logged_wind_of_the_drake_plant():
     method is replayed sample by sample (separator_step, as the loop) and its wind estimate
     v_w compared with the logged v_wind_W, the wind field at the body (the truth).
     Steady wind (17.7 to 27 s): RMS error per axis under 0.35 m/s, a quarter of the 1.34 m/s
-    per horizontal axis an estimate of zero would miss (measured 0.25 / 0.18 / 0.09 m/s; over the
-    whole state-3 of the full gust_45 run, gust included, the CHANGELOG has 0.24 / 0.19 /
-    0.10). The gust: the estimate along the gust direction
-    follows the true one (correlation over 26-33 s above 0.8, measured 0.90; it lags the
-    truth by 0.5 to 1 s, the filter's 0.05 m/s-per-sample random walk) and reaches 80 %
-    of its 4.9 m/s peak (measured 4.7 m/s), which a filter that does not move, or moves the
-    wrong way, fails."""
+    per horizontal axis an estimate of zero would miss (measured 0.07 / 0.14 / 0.08 m/s with the
+    wind bank; 0.25 / 0.18 / 0.09 m/s with the single 0.05 m/s-per-sample walk it replaced).
+    The gust: the estimate along the gust direction follows the true one (correlation over
+    26-33 s above 0.8, measured 0.99, best at a lag of 2 samples; the single walk gave 0.90
+    and lagged 0.5 to 1 s) and reaches 80 % of its 4.9 m/s peak (measured 5.0 m/s; 4.7 with
+    the single walk), which a filter that does not move, or moves the wrong way, fails."""
     scenario = LoadScenario("gust_45", overrides=[
         "{duration: 33.0}", "{separation: {method: aero_model, calibration_duration: 3.0}}",
         "{trajectory: {hover_duration: 5.0, sinus1_duration: 5.0}}",
