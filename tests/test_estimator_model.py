@@ -289,3 +289,37 @@ def test_the_summary_puts_the_plants_values_beside_the_identified_ones():
     assert math.isclose(p["rotor_drag_scale"], 1.85e-4 / 2.3e-4)
     assert math.isclose(p["rotor_inflow_drag_scale"], 3.6e-4 / 2.8e-4)
     assert p["induced_power_factor"] == 1.15 and p["power_offset_3"] == 2.5
+
+
+def test_the_identifications_batched_prediction_is_the_models_powers_and_drag():
+    """aero_ident's Jacobian runs 14 states in one batch (predict_many); each row must be the
+    composition of the models it stands for: PowerModel.powers and aerodynamic_wrench's force
+    of models_of(theta), at random states, winds and parameters."""
+    from hexsep.physics.aerodynamics import aerodynamic_wrench
+    from hexsep.physics.kinematics import rotation_from_quaternion
+    from hexsep.scenario import LoadScenario, believed_model
+    from hexsep.separation import make_estimator
+
+    estimator = make_estimator("aero_ident", seed=0, model=believed_model(LoadScenario("gust_45")))
+    rng = np.random.default_rng(1)
+    X, samples = [], []
+    for _ in range(50):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        sample = np.concatenate([rng.uniform(30, 60, 6), rng.uniform(600, 900, 6), q,
+                                 rng.normal(0, 0.3, 3), rng.normal(0, 1, 3), np.zeros(6)])
+        x = np.concatenate([rng.normal(0, 3, 3), rng.uniform(0.7, 1.3, 3),
+                            [rng.uniform(1.0, 1.2)], rng.normal(0, 2, 6)])
+        power, drag = estimator.models_of(x[3:])
+        v_rel = rotation_from_quaternion(sample[12:16]).T @ x[:3] - sample[19:22]
+        expected = np.concatenate([
+            power.powers(v_rel[None], sample[16:19], sample[6:12])[0],
+            aerodynamic_wrench(drag, v_rel, sample[16:19], sample[6:12])[3:]])
+        np.testing.assert_allclose(estimator.predict(x, sample), expected, rtol=1e-12,
+                                   atol=1e-12)
+        X.append(x)
+        samples.append(sample)
+    # a batch of states for one sample gives each row's own prediction
+    batch = estimator.predict_many(np.array(X), samples[0])
+    for x, row in zip(X, batch, strict=True):
+        np.testing.assert_allclose(row, estimator.predict(x, samples[0]), rtol=1e-13, atol=1e-13)

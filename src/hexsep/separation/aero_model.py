@@ -469,6 +469,14 @@ class AeroIdentEstimator(AeroModelEstimator):
         axes = rotor_axes(math.radians(self.model.tilt_deg))
         self._G_d = rotor_drag_matrices(positions, axes, 1.0, 0.0)
         self._G_z = rotor_drag_matrices(positions, axes, 0.0, 1.0)
+        # predict_many's constants (the believed geometry and rotors)
+        m = self.model
+        self._positions, self._axes = positions, axes
+        self._two_rho_A = 2.0 * m.air_density * math.pi * m.rotor_radius**2
+        self._k_p = profile_power_coefficient(m.thrust_ratio, m.moment_ratio, m.air_density,
+                                              m.rotor_radius)
+        self._p_BCp = np.asarray(m.p_BCp, float)
+        self._half_rho_CdA = 0.5 * m.air_density * np.asarray(m.drag_area, float)
         self._believed = np.concatenate([[1.0, 1.0, 1.0, self.model.induced_power_factor],
                                          np.asarray(self.model.power_offset, float)])
         self._R_aug = np.diag(np.concatenate([
@@ -487,24 +495,42 @@ class AeroIdentEstimator(AeroModelEstimator):
 
     def predict(self, x, sample) -> NDArray[np.float64]:
         """(P (6), F (3)) the augmented model predicts for the sample."""
-        power, drag = self.models_of(x[3:])
+        return self.predict_many(np.asarray(x, float)[None, :], sample)[0]
+
+    def predict_many(self, X, sample) -> NDArray[np.float64]:
+        """(m, 9) [P (6), F (3)] for m augmented states X (m, 13) at once: the models of
+        :meth:`models_of` row by row, P as :meth:`PowerModel.powers` and F as
+        :func:`aerodynamic_wrench`'s force, written out because F is linear in the three
+        drag scales, F = a_body F_body + a_kd F_kd + a_kz F_kz, and P depends on theta only
+        through a_kz (the inflow's thrust change), kappa and the offsets."""
+        m = self.model
         R_WB = rotation_from_quaternion(sample[_Q])
-        v_rel = R_WB.T @ x[:3] - sample[_V]
-        P = power.powers(v_rel[None, :], sample[_W], sample[_SPEEDS])[0]
-        F = aerodynamic_wrench(drag, v_rel, sample[_W], sample[_SPEEDS])[3:]
-        return np.concatenate([P, F])
+        w_B, speeds = np.asarray(sample[_W], float), np.abs(np.asarray(sample[_SPEEDS], float))
+        v_rel = X[:, :3] @ R_WB - sample[_V]  # rows R^T v_w - v_B
+        a_body, a_kd, a_kz, kappa = X[:, 3:4], X[:, 4:5], X[:, 5:6], X[:, 6:7]
+        hubs = v_rel[:, None, :] + np.cross(self._positions, w_B)[None]
+        v_z = np.einsum("mij,ij->mi", hubs, self._axes)
+        v_xy = np.sqrt(np.maximum(0.0, np.einsum("mij,mij->mi", hubs, hubs) - v_z * v_z))
+        thrust = np.maximum(0.0, m.thrust_ratio * speeds * speeds
+                            + a_kz * m.rotor_inflow_drag * speeds * v_z)
+        v_h = np.sqrt(np.maximum(thrust, 1e-9) / self._two_rho_A)
+        P = (thrust * (kappa * induced_velocities(v_h, v_z, v_xy) - v_z)
+             + self._k_p * speeds**3 + X[:, 7:13])
+        u = v_rel + np.cross(self._p_BCp, w_B)  # the air at the centre of pressure
+        F_body = self._half_rho_CdA * np.linalg.norm(u, axis=1)[:, None] * u
+        twist = np.hstack([v_rel, np.broadcast_to(w_B, v_rel.shape)])  # (m, 6)
+        rotor_speeds = np.asarray(sample[_SPEEDS], float)
+        F_kd = twist @ (rotor_speeds @ self._G_d).reshape(6, 6)[3:].T  # H-forces, unit k_d
+        F_kz = twist @ (rotor_speeds @ self._G_z).reshape(6, 6)[3:].T  # and unit k_z
+        F = a_body * F_body + a_kd * (m.rotor_drag * F_kd) + a_kz * (m.rotor_inflow_drag * F_kz)
+        return np.hstack([P, F])
 
     def jacobian(self, x, sample):
-        """(h(x) (9,), dh/dx (9, n)) by forward differences."""
+        """(h(x) (9,), dh/dx (9, n)) by forward differences, the n + 1 states in one batch."""
         n = len(x)
-        base = self.predict(x, sample)
         steps = np.concatenate([np.full(3, JACOBIAN_STEP), np.full(n - 3, PARAM_STEP)])
-        J = np.empty((9, n))
-        for j in range(n):
-            xj = x.copy()
-            xj[j] += steps[j]
-            J[:, j] = (self.predict(xj, sample) - base) / steps[j]
-        return base, J
+        h = self.predict_many(np.vstack([x, x + np.diag(steps)]), sample)
+        return h[0], (h[1:] - h[0]).T / steps
 
     @staticmethod
     def moving(sample) -> bool:
