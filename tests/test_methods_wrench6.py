@@ -31,3 +31,22 @@ def test_wrench6_without_a_disturbance_in_hover_is_the_hover_baseline():
     assert state.method.fit.keep.all()
     F = np.array([r.F for r in records])
     np.testing.assert_allclose(inte[500:], F[500:] - F[:200].mean(axis=0), rtol=0, atol=1e-9)
+
+
+def test_why_two_ica_methods_agree_names_the_ic_choice():
+    """The ranking's reason for an equal output follows the fit: no IC removed is the hover
+    baseline's offset; every IC removed (each passes the hover-power rule, as in a turbulent
+    hover: wrench6 and nonlinear_ica on turbulence_moderate) is a constant estimate; a mixed
+    choice is "the same fit"."""
+    from types import SimpleNamespace
+
+    from hexsep.separation.replay import why_same
+
+    def replay(keep):
+        fit = SimpleNamespace(keep=np.array(keep))
+        return SimpleNamespace(state=SimpleNamespace(
+            failure="", stream=SimpleNamespace(method=SimpleNamespace(fit=fit))))
+
+    assert why_same(replay([True, True, True])).startswith("no IC removed")
+    assert why_same(replay([False, False, False])).startswith("every IC removed")
+    assert why_same(replay([True, False, True])) == "the same fit, the same estimate sample by sample"

@@ -171,6 +171,9 @@ def why_same(replay: Replay) -> str:
         keep = getattr(start, "keep", None)
     if keep is not None and bool(np.all(keep)):
         return "no IC removed (none passes the hover-power rule): the hover baseline's offset"
+    if keep is not None and not bool(np.any(keep)):
+        return ("every IC removed (all pass the hover-power rule, as in a turbulent hover): "
+                "a constant estimate")
     ident = getattr(method, "ident", None)
     if isinstance(ident, dict) and str(ident.get("status", "")).startswith("air model refused"):
         return "its air model refused in free flight: lever_arm's split"
