@@ -105,7 +105,7 @@ def test_short_or_rank_deficient_windows_are_recorded_and_passed_through(method)
                            r.q_WB, r.w_B, r.v_B) for r in records]
     state, inte, _ = run_records(method, records)
     assert np.all(np.isfinite(inte))
-    # The physics methods (issue 11) need no full-rank force: a constant axis is no failure.
+    # The physics-based methods need no full-rank force: a constant axis is no failure.
     if method not in ("hover_baseline", "lever_arm", "filter_bank", "kalman"):
         failure = getattr(state.method, "failure", "") or " ".join(state.events)
         assert failure

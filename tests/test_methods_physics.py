@@ -1,4 +1,4 @@
-"""``lever_arm``, ``filter_bank``, ``kalman`` (issue 11) on hand-made wrenches, known answers."""
+"""``lever_arm``, ``filter_bank``, ``kalman`` on hand-made wrenches, known answers."""
 
 import numpy as np
 import pytest

@@ -28,7 +28,7 @@ def test_hash_changes_with_configuration():
 
 @pytest.mark.parametrize("override, field", [
     ("{no_such_key: 1}", "no_such_key"),
-    ("{wind: {gustiness: 3}}", "gustiness"),  # wind.speed became a field (issue 9)
+    ("{wind: {gustiness: 3}}", "gustiness"),  # wind.speed is the field now
     ("{hexarotor: {mass: -1.0}}", "hexarotor.mass"),
     ("{hexarotor: {inertia: [0.05, -0.05, 0.09]}}", "hexarotor.inertia"),
     ("{hexarotor: {tilt_deg: 0.0}}", "hexarotor.tilt_deg"),
