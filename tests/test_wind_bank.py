@@ -285,3 +285,23 @@ def test_a_bad_stay_probability_is_refused_by_name(stay):
 def test_a_wind_bank_that_is_not_a_walk_bank_is_refused_by_name(method, name):
     with pytest.raises(ValueError, match=f"{method} {name} must be a WalkBank"):
         make_estimator(method, model=exact_model(), **{name: (0.003, 0.1)})
+
+
+def test_prepare_sees_every_models_mixed_mean_before_its_update():
+    """imm_step's prepare hook gets the (r, n) mixed means once, in the order the updates are
+    then called with them (aero_model evaluates every model's powers in one batch there)."""
+    bank = WalkBank((0.003, 0.02, 0.1), 0.95)
+    state = BankState(np.array([[0.0, 1.0], [0.5, 1.5], [1.0, 2.0]]),
+                      np.stack([np.eye(2) * v for v in (0.1, 0.2, 0.3)]),
+                      np.array([0.2, 0.3, 0.5]))
+    seen, prepared = [], []
+
+    def update(x0, P):
+        seen.append(x0.copy())
+        return x0, P, 0.0, 0.0
+
+    imm_step(state, bank, np.ones(2, bool), update, prepare=prepared.append)
+    assert len(prepared) == 1 and prepared[0].shape == (3, 2)
+    np.testing.assert_array_equal(prepared[0], np.array(seen))
+    weights = mixing_weights(state.mu, bank.transition)
+    np.testing.assert_allclose(prepared[0][2], weights[:, 2] @ state.means, rtol=1e-14)

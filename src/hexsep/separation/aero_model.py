@@ -265,9 +265,20 @@ class AeroModelEstimator(CalibrationFitEstimator):
         R_WB = rotation_from_quaternion(sample[_Q])
         v_B, w_B, speeds = sample[_V], sample[_W], sample[_SPEEDS]
 
+        batch = {}
+
+        def prepare(x0s):
+            """Every model's four powers (its wind and the three steps) in one evaluation."""
+            v_rel = [(x0 + np.vstack([np.zeros(3), JACOBIAN_STEP * np.eye(3)])) @ R_WB - v_B
+                     for x0 in x0s]  # R^T v per row, (4, 3) per model
+            powers = power_model.powers(np.vstack(v_rel), w_B, speeds)
+            batch.update((j, powers[4 * j:4 * j + 4]) for j in range(len(x0s)))
+            batch["next"] = 0
+
         def update(x0, P_prior):
-            winds = x0 + np.vstack([np.zeros(3), JACOBIAN_STEP * np.eye(3)])  # (4, 3)
-            powers = power_model.powers(winds @ R_WB - v_B, w_B, speeds)  # R^T v per row
+            j = batch["next"]
+            batch["next"] = j + 1
+            powers = batch[j]
             base = powers[0]
             J = (powers[1:] - base).T / JACOBIAN_STEP  # (6, 3)
             nu = sample[_POWER] - base
@@ -282,7 +293,7 @@ class AeroModelEstimator(CalibrationFitEstimator):
             return (x0 + step, I_KJ @ P_prior @ I_KJ.T + K @ R @ K.T,
                     gaussian_log_likelihood(nu, S), noise_sample(nu, JPJ))
 
-        bank, s = imm_step(bank, self.wind_bank, np.ones(3, bool), update)
+        bank, s = imm_step(bank, self.wind_bank, np.ones(3, bool), update, prepare)
         return (*bank.combined(), bank, self.matched_power_var(power_var, s))
 
     def model_force(self, v_w, sample, drag_model=None) -> NDArray[np.float64]:

@@ -152,18 +152,23 @@ Update = Callable[[NDArray[np.float64], NDArray[np.float64]],
 
 
 def imm_step(state: BankState, bank: WalkBank, walking: NDArray[np.bool_],
-             update: Update) -> tuple[BankState, float]:
+             update: Update, prepare: Callable | None = None) -> tuple[BankState, float]:
     """One IMM cycle (module docstring): mixing, each model's prediction by its walk rate on
     the states ``walking`` marks (n,), its update ``update(x0_j, P_j^-)`` returning
     (x_j, P_j, log N(nu_j; 0, S_j), s_j) (an EKF or an iterated EKF), the probabilities.
-    Returns the new state and sum_j mu_j s_j, a per-model statistic of the caller's (the
-    noise sample of :func:`matched_variance`) averaged with the new probabilities."""
+    ``prepare``, if given, is called once with the (r, n) mixed means before the updates (a
+    caller evaluates its measurement model for every model at once there). Returns the new
+    state and sum_j mu_j s_j, a per-model statistic of the caller's (the noise sample of
+    :func:`matched_variance`) averaged with the new probabilities."""
     transition = bank.transition
     weights = mixing_weights(state.mu, transition)
     mask = np.diag(np.asarray(walking, float))
+    priors = [moment_match(weights[:, j], state.means, state.covariances)
+              for j in range(len(bank.levels))]
+    if prepare is not None:
+        prepare(np.array([x0 for x0, _ in priors]))
     means, covariances, log_likelihoods, statistics = [], [], [], []
-    for j, q in enumerate(bank.levels):
-        x0, P0 = moment_match(weights[:, j], state.means, state.covariances)
+    for (x0, P0), q in zip(priors, bank.levels, strict=True):
         x, P, ll, statistic = update(x0, P0 + q * q * mask)
         means.append(x)
         covariances.append(P)
