@@ -49,4 +49,5 @@ def test_why_two_ica_methods_agree_names_the_ic_choice():
 
     assert why_same(replay([True, True, True])).startswith("no IC removed")
     assert why_same(replay([False, False, False])).startswith("every IC removed")
-    assert why_same(replay([True, False, True])) == "the same fit, the same estimate sample by sample"
+    assert why_same(replay([True, False, True])) == (
+        "the same fit, the same estimate sample by sample")

@@ -1,8 +1,9 @@
 """Replays separation methods on a log's series: the one place a log meets the methods.
 
 Every method runs through the streaming estimator interface exactly as in the loop
-(:func:`hexsep.separation.replay.replay_methods`: the separator's phase logic, then the method's own update, one
-sample record at a time). The phases of the log (:class:`~hexsep.logs.phases.PhasePlan`, found
+(:func:`hexsep.separation.replay.replay_methods`: the separator's phase logic, then the
+method's own update, one sample record at a time). The phases of the log
+(:class:`~hexsep.logs.phases.PhasePlan`, found
 by the loop's contact trigger or given as times) enter as a scheduled trigger at the plan's
 calibration sample, so the windows are the plan's. Signals a log does not carry (torque, rotor
 speeds, attitude, body velocities, per-rotor power) are NaN in the records: a method that reads

@@ -99,6 +99,15 @@ class StreamingHold:
         self.max_gap = 0  # longest interval between two consecutive samples [ns]
         self.gap_end = 0  # stamp of the sample that ends the longest gap [ns]
 
+    def figures(self) -> dict:
+        """What the log's report says of this signal: samples, mean rate [Hz], the longest
+        gap [s] and where it ends, the first and last stamp [s], times since ``origin``."""
+        span = (self.last_stamp - self.first_stamp) / NS
+        return {"samples": self.count, "rate": (self.count - 1) / span if span > 0 else None,
+                "max_gap": self.max_gap / NS, "gap_at": (self.gap_end - self.origin) / NS,
+                "first": (self.first_stamp - self.origin) / NS,
+                "last": (self.last_stamp - self.origin) / NS}
+
     def _seconds(self, stamp: int) -> str:
         return f"t = {(int(stamp) - self.origin) / NS:.9g} s"
 

@@ -409,14 +409,8 @@ def read_bag_log(
             series["rpy_WB"] = rpy_from_quaternions(rows[:, 3:])
         else:
             series[name] = rows
-        span = (hold.last_stamp - hold.first_stamp) / NS
         topic = hold_topics[name]
-        sources[name] = {"source": topic, "msgtype": chosen_types[topic],
-                         "samples": hold.count,
-                         "rate": (hold.count - 1) / span if span > 0 else None,
-                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS,
-                         "first": (hold.first_stamp - origin) / NS,
-                         "last": (hold.last_stamp - origin) / NS,
+        sources[name] = {"source": topic, "msgtype": chosen_types[topic], **hold.figures(),
                          "frame_id": frame_ids.get(topic),
                          "converted": chosen_types[topic] in CONVERTED_TYPES}
     check_gaps(sources, max_gap)

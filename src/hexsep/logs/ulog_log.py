@@ -32,7 +32,13 @@ import numpy as np
 
 from hexsep.errors import ConfigError
 from hexsep.logs.frames import FRD_TO_FLU, NED_TO_ENU, rpy_from_rotation
-from hexsep.logs.resample import NS, StreamingHold, common_grid, time_order, to_ns
+from hexsep.logs.resample import (
+    StreamingHold,
+    check_stamps,
+    common_grid,
+    time_order,
+    to_ns,
+)
 from hexsep.logs.signals import LogSignals, check_gaps, check_length
 
 MAGIC = b"ULog\x01\x12\x35"
@@ -299,15 +305,12 @@ def read_ulog(
     _odometry(ulog, mapping, raw, path)
     notes = []
     for name, (stamps, values, source) in list(raw.items()):
-        steps = np.diff(stamps)
-        if np.any(steps <= 0):
-            if not sort:
-                k = int(np.argmax(steps <= 0))
-                what = "duplicate" if steps[k] == 0 else "non-monotonic"
-                raise ConfigError(f"{name} ({source}): {what} timestamps: a sample at "
-                                  f"{stamps[k + 1] / NS:.6f} s follows one at "
-                                  f"{stamps[k] / NS:.6f} s (since boot); --sort puts them in "
-                                  "time order")
+        if not sort:
+            try:
+                check_stamps(f"{name} ({source}, times since boot)", stamps)
+            except ConfigError as e:
+                raise ConfigError(f"{e}; --sort puts them in time order") from None
+        elif np.any(np.diff(stamps) <= 0):
             keep, moved, dropped = time_order(stamps)
             notes.append(f"--sort: {name} ({source}): {moved} messages moved into time "
                          f"order, {dropped} with a repeated stamp dropped")
@@ -329,12 +332,7 @@ def read_ulog(
             _pose_series(series, rows)
         else:
             series[name] = rows
-        span = (hold.last_stamp - hold.first_stamp) / NS
-        sources[name] = {"source": raw[name][2], "samples": hold.count,
-                         "rate": (hold.count - 1) / span if span > 0 else None,
-                         "max_gap": hold.max_gap / NS, "gap_at": (hold.gap_end - origin) / NS,
-                         "first": (hold.first_stamp - origin) / NS,
-                         "last": (hold.last_stamp - origin) / NS}
+        sources[name] = {"source": raw[name][2], **hold.figures()}
     for name in ("F_obse", "tau_obse", "F_inte", "v_B", "w_B"):  # FRD -> FLU
         if name in series:
             series[name] = series[name] @ FRD_TO_FLU

@@ -5,7 +5,8 @@ the plant.
 The maths (the air's velocity at a body point, the quadratic body drag, the rotor drag linear
 in the rotor speed, and why the inflow's thrust change enters the plant here) is in
 :mod:`hexsep.physics.aerodynamics`; this block evaluates it once per change of its inputs
-(the control rate: the rotor speeds move every control step) from the plant's state, the rotor speeds and the wind (uniform, or at the centre of pressure and each
+(the control rate: the rotor speeds move every control step) from the plant's state, the
+rotor speeds and the wind (uniform, or at the centre of pressure and each
 hub where the experiments' air depends on position).
 """
 

@@ -28,83 +28,78 @@ def _mean_err(interval):
     return m, np.array([[m - interval["low"]], [interval["high"] - m]])
 
 
-def observer_rmse_figure(result: dict, path: Path) -> Path:
-    """Figure 5.6's analogue: the raw observer's RMSE against the contact force per experiment
-    and axis, with the 95 % interval over seeds."""
+def _intervals(rows):
+    """(values, errors) for _bars from rows of 95 % intervals (one row per series)."""
+    pairs = [[_mean_err(interval) for interval in row] for row in rows]
+    return ([[p[0] for p in row] for row in pairs],
+            [np.hstack([p[1] for p in row]) for row in pairs])
+
+
+def _bar_figure(path: Path, groups, series, values, errors, *, ylabel: str, title: str,
+                figsize, zero_line: bool = False) -> Path:
+    """One grouped bar chart (_bars) written to ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = list(result["experiments"])
-    values, errors = [], []
-    for axis in AXES:
-        pairs = [_mean_err(result["experiments"][n]["raw"][axis]) for n in names]
-        values.append([p[0] for p in pairs])
-        errors.append(np.hstack([p[1] for p in pairs]))
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    _bars(ax, names, list(AXES), values, errors, "RMSE F_obse vs F_inte [N]")
-    ax.set_title("Observer RMSE against the contact force (Fig. 5.6 analogue)")
+    fig, ax = plt.subplots(figsize=figsize)
+    _bars(ax, groups, series, values, errors, ylabel)
+    if zero_line:
+        ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def observer_rmse_figure(result: dict, path: Path) -> Path:
+    """Figure 5.6's analogue: the raw observer's RMSE against the contact force per experiment
+    and axis, with the 95 % interval over seeds."""
+    names = list(result["experiments"])
+    values, errors = _intervals([[result["experiments"][n]["raw"][axis] for n in names]
+                                 for axis in AXES])
+    return _bar_figure(path, names, list(AXES), values, errors,
+                       ylabel="RMSE F_obse vs F_inte [N]",
+                       title="Observer RMSE against the contact force (Fig. 5.6 analogue)",
+                       figsize=(7, 3.5))
 
 
 def method_figure(result: dict, path: Path, methods: list[str]) -> Path:
     """Each method's total error per experiment (95 % intervals), the raw observer first."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     names = list(result["experiments"])
     series = ["raw", *methods]
-    values, errors = [], []
-    for m in series:
-        pairs = [_mean_err(result["experiments"][n]["raw"]["total"] if m == "raw"
-                           else result["experiments"][n]["methods"].get(m)) for n in names]
-        values.append([p[0] for p in pairs])
-        errors.append(np.hstack([p[1] for p in pairs]))
-    fig, ax = plt.subplots(figsize=(9, 3.8))
-    _bars(ax, names, series, values, errors, "total RMSE of F_inte estimate [N]")
-    ax.set_title("Every method on exp1..exp5")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    values, errors = _intervals([
+        [result["experiments"][n]["raw"]["total"] if m == "raw"
+         else result["experiments"][n]["methods"].get(m) for n in names] for m in series])
+    return _bar_figure(path, names, series, values, errors,
+                       ylabel="total RMSE of F_inte estimate [N]",
+                       title="Every method on exp1..exp5", figsize=(9, 3.8))
 
 
 def effect_figure(result: dict, path: Path, methods: list[str]) -> Path:
     """What each effect costs each method: total error with the effect minus without."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     effects = [e for e in result["effects"] if e != "none"]
     base = result["effects"]["none"]
     series = ["raw", *methods]
-    values, errors = [], []
+
+    def mean(entry, m):
+        interval = entry["raw"] if m == "raw" else entry["methods"].get(m)
+        return None if not interval else interval["mean"]
+
+    values = []
     for m in series:
         row = []
         for e in effects:
-            get = (lambda entry: entry["raw"]) if m == "raw" else \
-                (lambda entry, m=m: entry["methods"].get(m))
-            a, b = get(result["effects"][e]), get(base)
-            row.append(a["mean"] - b["mean"] if a and b and a["mean"] is not None
-                       and b["mean"] is not None else np.nan)
+            a, b = mean(result["effects"][e], m), mean(base, m)
+            row.append(a - b if a is not None and b is not None else np.nan)
         values.append(row)
-        errors.append(None)
-    fig, ax = plt.subplots(figsize=(9, 3.8))
-    _bars(ax, effects, series, values, [None] * len(series),
-          "added total RMSE [N] (effect on - none)")
-    ax.axhline(0.0, color="k", lw=0.6)
-    ax.set_title("What each physical effect costs each method (one effect on at a time)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _bar_figure(path, effects, series, values, [None] * len(series),
+                       ylabel="added total RMSE [N] (effect on - none)",
+                       title="What each physical effect costs each method "
+                             "(one effect on at a time)",
+                       figsize=(9, 3.8), zero_line=True)
 
 
 SHOWN_METHODS = ("thesis", "hover_baseline", "lever_arm", "kalman", "aero_model", "online_ica")
