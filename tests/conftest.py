@@ -3,9 +3,20 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
+from threadpoolctl import threadpool_limits
 
 from hexsep.scenario import LoadScenario
 from hexsep.simulate import Simulate
+
+# The suite gives the same answer on every machine it can: one BLAS / OpenMP thread (a
+# threaded reduction may sum in another order on another core count), and Hypothesis's
+# examples drawn from a fixed seed rather than the clock. What still differs between CPUs
+# (OpenBLAS picks its kernels by the processor) is kept out of the tests' bounds: a bound is
+# derived from the maths with a margin, never tuned to one machine's last digits.
+threadpool_limits(1)
+settings.register_profile("deterministic", derandomize=True, print_blob=True)
+settings.load_profile("deterministic")
 
 
 @pytest.fixture(scope="session")

@@ -32,13 +32,19 @@ def quadratic_features(F: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.stack([x, y, z, x * x, y * y, z * z, x * y, y * z, x * z], axis=-1)
 
 
+MAX_ITER = 1000
+"""FastICA's iteration cap for the 9 features: at sklearn's 200 a 9-component fit of 1000
+samples often stops unconverged, and an unconverged answer is one of the floating point (it
+moved with OpenBLAS's kernel in the tests); 1000 lets it reach its tolerance."""
+
+
 @register_estimator("nonlinear_ica")
 class NonlinearICAEstimator(CalibrationFitEstimator):
     """FastICA on phi(F_obse); "other" ICs by hover power; force rows re-mixed."""
 
     def fit(self, prio, cali) -> FeatureICAFit:
         return fit_feature_ica(quadratic_features(prio), quadratic_features(cali), prio,
-                               rows=(0, 1, 2), seed=self.seed)
+                               rows=(0, 1, 2), seed=self.seed, max_iter=MAX_ITER)
 
     def estimate(self, fit: FeatureICAFit, record: SampleRecord):
         F_inte_hat = remix_forces(fit, quadratic_features(record.F))

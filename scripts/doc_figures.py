@@ -1,0 +1,228 @@
+"""The figures the README and docs/ quote, filled in from the committed result files.
+
+A quoted figure is written in Markdown between two comments that name where it comes from:
+
+    <!--fig docs/compare/compare.json: [ranking/[method=aero_ident]/rank] | d-->1<!--/fig-->
+
+The comment is invisible on a rendered page; the text between the comments is the figure.
+``FILE`` is a JSON result file of the repository (paths from its root); the expression after
+the colon is Python arithmetic over *paths* in brackets, each a ``/``-separated walk through
+the JSON (``[k=v]`` picks the list element whose ``k`` is ``v``; several ``k=v,k2=v2``
+must all match; ``len(...)``, ``min``, ``max``, ``abs``, ``round`` and ``count(path, value)``
+are there too); after ``|`` a Python format spec (``.3f``, ``.0f``, ``d``) or ``s`` for text.
+A generated block is written the same way:
+
+    <!--table NAME FILE-->
+    ...
+    <!--/table-->
+
+where ``NAME`` is one of :data:`TABLES` below, rendered from ``FILE``.
+
+``python scripts/doc_figures.py`` rewrites every marked figure and table of README.md and
+docs/*.md from the files they name; ``--check`` changes nothing and lists every figure
+that differs from its file (exit code 1), which ``tests/test_doc_figures.py`` runs. A figure
+is thereby never typed by hand: rerun the study that writes its file, then this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+FIGURE = re.compile(r"<!--fig (?P<spec>.*?)-->(?P<text>.*?)<!--/fig-->", re.S)
+TABLE = re.compile(r"<!--table (?P<name>\S+) (?P<file>\S+)-->\n(?P<body>.*?)<!--/table-->",
+                   re.S)
+PATH = re.compile(r"\[((?:[^\[\]]|\[[^\[\]]*\])*)\]")
+
+
+class FigureError(ValueError):
+    """A marker whose file, path or expression cannot be evaluated."""
+
+
+def documents(root: Path = ROOT) -> list[Path]:
+    """README.md and every docs/*.md (the generated study reports are written by their
+    studies, not by this script, and are left out)."""
+    return [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+
+
+def walk(data, path: str):
+    """The value at ``path`` (``a/b/[k=v]/c``) inside ``data``."""
+    node = data
+    for step in [s for s in re.split(r"/(?![^\[]*\])", path) if s]:
+        if step.startswith("[") and step.endswith("]"):
+            wanted = dict(pair.split("=", 1) for pair in step[1:-1].split(","))
+            if not isinstance(node, list):
+                raise FigureError(f"{path}: {step} selects from a list, found "
+                                  f"{type(node).__name__}")
+            found = [e for e in node if isinstance(e, dict)
+                     and all(str(e.get(k)) == v for k, v in wanted.items())]
+            if len(found) != 1:
+                raise FigureError(f"{path}: {step} matches {len(found)} elements, not one")
+            node = found[0]
+        elif isinstance(node, dict):
+            if step not in node:
+                raise FigureError(f"{path}: no key {step!r} (keys: {', '.join(map(str, node))})")
+            node = node[step]
+        elif isinstance(node, list) and step.lstrip("-").isdigit():
+            node = node[int(step)]
+        else:
+            raise FigureError(f"{path}: cannot take {step!r} of a {type(node).__name__}")
+    return node
+
+
+def evaluate(spec: str, root: Path = ROOT, cache: dict | None = None) -> str:
+    """The text of the figure ``spec`` (``FILE: EXPR | FMT``)."""
+    cache = {} if cache is None else cache
+    if ":" not in spec or "|" not in spec:
+        raise FigureError(f"{spec!r}: a figure is 'FILE: EXPR | FMT'")
+    file, rest = spec.split(":", 1)
+    expr, fmt = rest.rsplit("|", 1)
+    file, expr, fmt = file.strip(), expr.strip(), fmt.strip()
+    if file not in cache:
+        try:
+            cache[file] = json.loads((root / file).read_text())
+        except (OSError, ValueError) as e:
+            raise FigureError(f"{file}: cannot be read ({e})") from None
+    data = cache[file]
+    values: list = []
+
+    def substitute(match: re.Match) -> str:
+        values.append(walk(data, match.group(1)))
+        return f"_v[{len(values) - 1}]"
+
+    code = PATH.sub(substitute, expr)
+    names = {"_v": values, "len": len, "min": min, "max": max, "abs": abs, "round": round,
+             "sum": sum, "sqrt": math.sqrt,
+             "count": lambda seq, value: sum(1 for v in seq if v == value)}
+    try:
+        value = eval(code, {"__builtins__": {}}, names)  # noqa: S307 (the repo's own docs)
+    except Exception as e:  # noqa: BLE001 (any failure of the expression is the doc's)
+        raise FigureError(f"{spec!r}: {type(e).__name__}: {e}") from None
+    if fmt == "s":
+        return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise FigureError(f"{spec!r}: the value is {value}")
+    return format(value, fmt)
+
+
+def _mean(entry) -> float:
+    return entry["mean"] if isinstance(entry, dict) else float("nan")
+
+
+def table_ranking(data: dict) -> str:
+    """The benchmark's ranking (``hexsep compare``'s ``ranking``), one row a method."""
+    lines = ["| rank | method | mean total [N] | at most the baseline's everywhere | "
+             "output equals another's |", "|---|---|---|---|---|"]
+    for row in data["ranking"]:
+        worse = row.get("worse_than_baseline") or []
+        same = row.get("same_as")
+        lines.append(
+            f"| {row.get('rank', '')} | `{row['method']}` | {row['mean_total']:.3f} | "
+            + ("yes" if not worse else f"no ({len(worse)} scenarios)") + " | "
+            + (f"`{same}`" if same else f"in {row.get('same_as_runs', 0)} runs") + " |")
+    return "\n".join(lines) + "\n"
+
+
+def table_estimators(data: dict) -> str:
+    """Total and separation error per scenario of the estimator benchmark, with the
+    clairvoyant reference beside the ranked methods."""
+    scenarios = list(data["scenarios"])
+    methods = [r["method"] for r in data["ranking"]]
+    lines = ["| scenario | clairvoyant | " + " | ".join(f"`{m}`" for m in methods) + " |",
+             "|---|---|" + "---|" * len(methods)]
+    for name in scenarios:
+        e = data["scenarios"][name]
+        cl = e.get("clairvoyant", {})
+        cells = [f"{_mean(cl.get('total')):.3f}"]
+        for m in methods:
+            cells.append(f"{_mean(e['methods'].get(m, {}).get('total')):.3f}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+TABLES: dict[str, Callable[[dict], str]] = {
+    "ranking": table_ranking,
+    "estimators": table_estimators,
+}
+
+
+def render(text: str, root: Path = ROOT) -> tuple[str, list[str]]:
+    """(``text`` with every figure and table filled in, the errors met)."""
+    cache: dict = {}
+    errors: list[str] = []
+
+    def figure(match: re.Match) -> str:
+        try:
+            value = evaluate(match.group("spec"), root, cache)
+        except FigureError as e:
+            errors.append(str(e))
+            return match.group(0)
+        return f"<!--fig {match.group('spec')}-->{value}<!--/fig-->"
+
+    def table(match: re.Match) -> str:
+        name, file = match.group("name"), match.group("file")
+        if name not in TABLES:
+            errors.append(f"table {name!r}: unknown (tables: {', '.join(TABLES)})")
+            return match.group(0)
+        try:
+            data = cache.setdefault(file, json.loads((root / file).read_text()))
+            body = TABLES[name](data)
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            errors.append(f"table {name} of {file}: {type(e).__name__}: {e}")
+            return match.group(0)
+        return f"<!--table {name} {file}-->\n{body}<!--/table-->"
+
+    return FIGURE.sub(figure, TABLE.sub(table, text)), errors
+
+
+def differences(path: Path, root: Path = ROOT) -> list[str]:
+    """One line per figure or table of ``path`` that differs from its file, or fails."""
+    text = path.read_text()
+    rendered, errors = render(text, root)
+    out = [f"{path.relative_to(root)}: {e}" for e in errors]
+    if rendered != text:
+        old = {m.start(): m for m in FIGURE.finditer(text)}
+        new = list(FIGURE.finditer(rendered))
+        for m_old, m_new in zip(old.values(), new, strict=False):
+            if m_old.group("text") != m_new.group("text"):
+                line = text.count("\n", 0, m_old.start()) + 1
+                out.append(f"{path.relative_to(root)}:{line}: '{m_old.group('text')}' should "
+                           f"be '{m_new.group('text')}' ({m_old.group('spec').split(':')[0]})")
+        for m_old, m_new in zip(TABLE.finditer(text), TABLE.finditer(rendered), strict=False):
+            if m_old.group("body") != m_new.group("body"):
+                line = text.count("\n", 0, m_old.start()) + 1
+                out.append(f"{path.relative_to(root)}:{line}: table {m_old.group('name')} "
+                           f"differs from {m_old.group('file')}")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true",
+                        help="change nothing; list every figure that differs (exit code 1)")
+    args = parser.parse_args(argv)
+    problems: list[str] = []
+    for path in documents():
+        if args.check:
+            problems += differences(path)
+            continue
+        text = path.read_text()
+        rendered, errors = render(text)
+        problems += [f"{path.relative_to(ROOT)}: {e}" for e in errors]
+        if rendered != text:
+            path.write_text(rendered)
+            print(f"updated {path.relative_to(ROOT)}")
+    for line in problems:
+        print(line, file=sys.stderr)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
