@@ -147,9 +147,67 @@ def table_estimators(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def table_families(data: dict) -> str:
+    """Family means of the benchmark (``hexsep compare``'s ``families``), total / separation
+    [N] per method, methods in ranking order, and the observer's lag of each family."""
+    families = list(data["families"])
+    methods = [r["method"] for r in data["ranking"]]
+    lines = ["| method | " + " | ".join(families) + " |", "|---|" + "---|" * len(families)]
+    for m in methods:
+        cells = []
+        for f in families:
+            e = data["families"][f]["methods"].get(m, {})
+            cells.append(f"{_mean(e.get('total')):.3f} / {_mean(e.get('separation')):.3f}")
+        lines.append(f"| `{m}` | " + " | ".join(cells) + " |")
+    lines.append("| *observer's lag* | " + " | ".join(
+        f"{_mean(data['families'][f].get('observer')):.3f}" for f in families) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def table_experiments(data: dict) -> str:
+    """Total error per experiment [N], raw and every method, mean over seeds, and the mean
+    over the experiments (methods sorted by it)."""
+    names = list(data["experiments"])
+
+    def mean_of(method):
+        vals = [_mean(data["experiments"][n]["methods"][method]) for n in names]
+        return sum(vals) / len(vals)
+
+    methods = sorted(data["methods"], key=mean_of)
+    lines = ["| method | " + " | ".join(names) + " | mean |",
+             "|---|" + "---|" * (len(names) + 1)]
+    raw = [_mean(data["experiments"][n]["raw"]["total"]) for n in names]
+    lines.append("| *raw observer* | " + " | ".join(f"{v:.3f}" for v in raw)
+                 + f" | {sum(raw) / len(raw):.3f} |")
+    for m in methods:
+        vals = [_mean(data["experiments"][n]["methods"][m]) for n in names]
+        lines.append(f"| `{m}` | " + " | ".join(f"{v:.3f}" for v in vals)
+                     + f" | {mean_of(m):.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def table_effects(data: dict) -> str:
+    """What each physical effect costs each method: its mean total error with the effect
+    minus without any (``none``) [N], raw first."""
+    effects = [e for e in data["effects"] if e != "none"]
+    base = data["effects"]["none"]
+    lines = ["| method | none [N] | " + " | ".join(f"+{e}" for e in effects) + " |",
+             "|---|---|" + "---|" * len(effects)]
+    rows = [("*raw observer*", lambda d: d["raw"])] + [
+        (f"`{m}`", lambda d, m=m: d["methods"][m]) for m in data["methods"]]
+    for label, get in rows:
+        b = _mean(get(base))
+        lines.append(f"| {label} | {b:.3f} | " + " | ".join(
+            f"{_mean(get(data['effects'][e])) - b:+.3f}" for e in effects) + " |")
+    return "\n".join(lines) + "\n"
+
+
 TABLES: dict[str, Callable[[dict], str]] = {
     "ranking": table_ranking,
     "estimators": table_estimators,
+    "families": table_families,
+    "experiments": table_experiments,
+    "effects": table_effects,
 }
 
 
