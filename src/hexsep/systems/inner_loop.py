@@ -3,8 +3,16 @@
 Reads the rotor speeds the outer controller commands, turns them into the wrench with the
 controller's M, lags the torque (or the whole wrench) by a first-order loop of bandwidth
 omega_c and sends the rotor speeds of the lagged wrench (:mod:`hexsep.physics.inner_loop`).
-Discrete state: the lagged wrench (tau, F) in B and the rotor speeds it gives, updated every
-``period``.
+
+The output is computed from the command it reads (direct feedthrough): over the control
+period [t_k, t_k+1) the rotors get
+
+    W_k = inner_loop_step(W_k-1, W_cmd,k)     (the torque's lag step; the force passes through)
+
+with W_cmd,k the controller's command issued at t_k, so a command reaches the rotors in the
+period it is issued. Discrete state: the lagged wrench W_k-1 (tau, F) in B of the period
+before, advanced at t_k+1 (offset one period) with the command of [t_k, t_k+1), which is the
+input's value just before the controller's own update at that instant.
 """
 
 from __future__ import annotations
@@ -43,14 +51,20 @@ class InnerLoop(LeafSystem):
         self._command = self.DeclareVectorInputPort("rotor_speed_command", 6)
         w0 = np.asarray(w_initial, float)
         self._wrench = self.DeclareDiscreteState(wrench_from_speeds(self._M, w0))
-        self._speeds = self.DeclareDiscreteState(w0)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("rotor_speed_command", self._speeds)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, period, self._update)
+        self.DeclareVectorOutputPort(
+            "rotor_speed_command", 6, self._calc_speeds,
+            prerequisites_of_calc={self.xd_ticket(), self._command.ticket()})
+
+    def _lagged(self, context) -> np.ndarray:
+        """W_k: the lag step from the state's W_k-1 towards the command read now."""
+        target = wrench_from_speeds(self._M, self._command.Eval(context))
+        return inner_loop_step(context.get_discrete_state(self._wrench).get_value(), target,
+                               self._alpha, self._channels)
 
     def _update(self, context, discrete_state):
-        target = wrench_from_speeds(self._M, self._command.Eval(context))
-        wrench = inner_loop_step(context.get_discrete_state(self._wrench).get_value(), target,
-                                 self._alpha, self._channels)
-        discrete_state.set_value(self._wrench, wrench)
-        discrete_state.set_value(self._speeds, speeds_from_wrench(self._M_inv, wrench,
-                                                                  *self._limits))
+        discrete_state.set_value(self._wrench, self._lagged(context))
+
+    def _calc_speeds(self, context, output):
+        output.SetFromVector(speeds_from_wrench(self._M_inv, self._lagged(context),
+                                                *self._limits))
