@@ -2,7 +2,7 @@
 # the wall's air (suction, thrust change) and the rotors' wash it reflects.
 description: "experiment 3: push with the screen (cable, inner loop)"
 seed: 503
-wall_air: {enabled: true, reflection: 0.1}
+wall_air: {enabled: true, reflection: 1.0}  # the whole impinging wake runs along the screen
 trajectory: {kind: experiment, approach_duration: 6.0, square_duration: 0.0}
 tether: {enabled: true}  # the dangling power cable (§5.1.5)
 inner_loop: {enabled: true}  # the Pixhawk torque loop the observer omits (§5.1.5)

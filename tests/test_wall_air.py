@@ -2,7 +2,8 @@
 
 The suction is checked against the image-sink picture it comes from, computed here from its
 pieces (momentum theory's inflow, the image's velocity, Lagally's force), at three distances;
-the thrust change against Cheeseman and Bennett's formula at known points.
+the thrust change against Cheeseman and Bennett's formula at known points; the screen's
+wash against the radial wall jet's momentum balance, integrated here by quadrature.
 """
 
 import math
@@ -13,8 +14,8 @@ import pytest
 from hexsep.params import WallAirParams
 from hexsep.physics.wall_air import (
     hover_induced_velocity,
-    reflected_wash,
     suction_force,
+    wall_jet_wash,
     wall_thrust_ratio,
 )
 
@@ -65,22 +66,96 @@ def test_thrust_ratio_uses_the_distance_along_an_oblique_wake_and_ignores_wakes_
     assert wall_thrust_ratio(0.2, -0.5, rotor_radius=R, min_distance=R) == 1.0
 
 
-def test_the_screen_returns_the_wake_as_its_mirror_image_jet():
-    """A rotor blowing straight at the wall (axis -y, wake +y) 0.3 m from it: at a point 1 m
-    in front of the wall on the same line the image jet, 1.3 m from its mirrored outlet,
-    blows back along -y with the far-field speed of outlet 2 v_h and diameter sqrt 2 R."""
-    wall_y, hub, axis = 5.0, np.array([0.0, 4.7, 1.0]), np.array([0.0, -1.0, 0.0])
-    point = np.array([[0.0, 4.0, 1.0]])
-    v_h = float(hover_induced_velocity(T, air_density=RHO, rotor_radius=R))
-    u0, diameter = 2 * v_h, math.sqrt(2) * R
-    expected = 0.2 * 5.8 * u0 * diameter / 1.3
-    v = reflected_wash(point, hub[None], axis[None], [T], wall_y=wall_y, air_density=RHO,
-                       rotor_radius=R, reflection=0.2)
-    np.testing.assert_allclose(v[0], [0.0, -expected, 0.0], rtol=1e-9)
-    assert not reflected_wash(point, hub[None], axis[None], [T], wall_y=wall_y,
-                              air_density=RHO, rotor_radius=R, reflection=0.0).any()
-    assert not reflected_wash(point, hub[None], -axis[None], [T], wall_y=wall_y,
-                              air_density=RHO, rotor_radius=R, reflection=0.2).any()
+WALL_Y = 5.0
+
+
+def normal_rotor(d):
+    """A rotor blowing straight at the wall (axis -y, wake +y), hub d from it."""
+    return np.array([0.0, WALL_Y - d, 1.0]), np.array([0.0, -1.0, 0.0])
+
+
+def wash(points, hub, axis, reflection=1.0):
+    return wall_jet_wash(np.atleast_2d(points), hub[None], axis[None], [T], wall_y=WALL_Y,
+                         air_density=RHO, rotor_radius=R, reflection=reflection)
+
+
+def test_an_impinging_wake_does_not_blow_back_along_its_axis():
+    """A rotor 0.3 m from the wall, straight at it: on its own axis, 0.1 and 0.3 m in front of
+    the wall, the wash is no jet coming back (a mirror-image jet gives 0.2 x 5.8 u_0 D / 1.3
+    m/s there); off the axis it is the wall jet, along the wall (zero along y) and away
+    from the impingement point."""
+    hub, axis = normal_rotor(0.3)
+    v = wash([[0.0, WALL_Y - 0.1, 1.0], [0.0, WALL_Y - 0.3, 1.0]], hub, axis)
+    assert np.abs(v).max() < 1e-12  # on the axis the radial direction is undefined: zero
+    v = wash([[0.2, WALL_Y - 0.02, 1.0], [0.0, WALL_Y - 0.05, 0.7]], hub, axis)
+    assert np.all(np.abs(v[:, 1]) < 1e-15)  # along the wall
+    np.testing.assert_allclose(v[0] / np.linalg.norm(v[0]), [1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(v[1] / np.linalg.norm(v[1]), [0, 0, -1], atol=1e-12)
+
+
+@pytest.mark.parametrize("r", [0.4, 0.8, 1.6])
+def test_the_wall_jet_carries_the_arriving_wake_s_momentum_through_every_cylinder(r):
+    """Momentum flux rho int_0^inf u^2 dh times 2 pi r, by quadrature over h, equals the
+    arriving jet's rho pi u_s^2 b_s^2 / (2 ln 2), with u_s, b_s the round-jet law at the wall
+    (outlet 2 v_h, diameter sqrt 2 R, 0.3 m: still in the potential core, u_s = 2 v_h)."""
+    hub, axis = normal_rotor(0.3)
+    v_h = math.sqrt(T / (2 * RHO * math.pi * R**2))
+    u_s, b_s = 2 * v_h, math.sqrt(2) * R / 2
+    arriving = math.pi * u_s**2 * b_s**2 / (2 * math.log(2))
+    h = np.linspace(0.0, 3.0 * r, 20001)
+    points = np.column_stack([np.full_like(h, r), WALL_Y - h, np.full_like(h, 1.0)])
+    u = np.linalg.norm(wash(points, hub, axis), axis=1)
+    through = 2 * math.pi * r * np.trapezoid(u * u, h)
+    assert through == pytest.approx(arriving, rel=1e-3)
+    # the layer's half-thickness: 0.09 r, not thinner than the arriving jet's half-width
+    peak = u[0]
+    half = h[np.argmin(np.abs(u - 0.5 * peak))]
+    assert half == pytest.approx(max(0.09 * r, b_s), rel=2e-3)
+    if 0.09 * r > b_s:  # self-similar far field: the peak falls as 1 / r
+        far = np.linalg.norm(wash([[2 * r, WALL_Y, 1.0]], hub, axis))
+        assert far == pytest.approx(0.5 * peak, rel=1e-9)
+
+
+def test_an_oblique_wake_spreads_from_where_its_axis_meets_the_wall():
+    """A wake at 45 deg, blowing at the wall and down, from 0.5 m: the wall jet starts at
+    the point 0.5 m below the hub on the wall (z = d / cos phi = 0.707 m along the wake), and
+    the wash is zero on that point's wall normal and away from the wall; no screen, no wash;
+    a wake pointing away from the wall makes none."""
+    c = math.sqrt(0.5)
+    hub, axis = np.array([0.0, WALL_Y - 0.5, 1.0]), np.array([0.0, -c, c])
+    v = wash([[0.0, WALL_Y - 0.05, 0.5], [0.3, WALL_Y - 0.01, 0.5]], hub, axis)
+    assert np.abs(v[0]).max() < 1e-12
+    np.testing.assert_allclose(v[1] / np.linalg.norm(v[1]), [1, 0, 0], atol=1e-12)
+    assert not wash([[0.3, WALL_Y - 0.01, 0.5]], hub, axis, reflection=0.0).any()
+    assert not wash([[0.3, WALL_Y - 0.01, 0.5]], hub, -axis).any()
+
+
+def test_the_screen_s_wash_misses_the_pushing_vehicle_s_aerodynamic_points():
+    """The experiments' push (level body, tip at the wall, hover rotor speeds): the two wakes
+    that blow at the wall meet it 0.5 m below their hubs and run along it in a layer about
+    0.09 x 0.5 = 0.05 m thick; the centre of pressure and the hubs are 0.24-0.76 m from the
+    wall, so the wash there is under 0.03 m/s for the whole wake (reflection 1), whose
+    rotor drag (k_d |w| v) is a few mN. The layer's own speed at the nearest hub's tangential
+    distance is about 2 m/s: the points, not the law, make it small."""
+    from hexsep.params import AeroParams, HexarotorParams
+    from hexsep.physics.aerodynamics import make_point_aero_model
+    from hexsep.physics.allocation import hover_rotor_speeds
+
+    hexarotor, aero = HexarotorParams(), AeroParams()
+    model = make_point_aero_model(aero, hexarotor)
+    points = np.array([0.0, WALL_Y - hexarotor.rod_length, 1.0]) + model.points_B()
+    thrust = hexarotor.thrust_ratio * hover_rotor_speeds(hexarotor) ** 2
+    v = wall_jet_wash(points, points[1:], model.axes, thrust, wall_y=WALL_Y,
+                      air_density=aero.air_density, rotor_radius=aero.rotor_radius,
+                      reflection=1.0)
+    speeds = np.linalg.norm(v, axis=1)
+    assert speeds.max() < 0.03
+    on_wall = points.copy()
+    on_wall[:, 1] = WALL_Y
+    layer = wall_jet_wash(on_wall, points[1:], model.axes, thrust, wall_y=WALL_Y,
+                          air_density=aero.air_density, rotor_radius=aero.rotor_radius,
+                          reflection=1.0)
+    assert np.linalg.norm(layer, axis=1).max() > 1.0
 
 
 def test_wall_wrench_of_the_hexarotor_is_the_sum_over_its_rotors():

@@ -215,7 +215,7 @@ class WallAirParams:
     thrust_change: bool = True  # Cheeseman-Bennett change for wakes blowing at the wall
     min_distance: float = 0.116  # [m] laws held below this hub-wall distance (>= rotor radius)
     cutoff: float = 1.5  # [m] suction zero beyond this distance (cos^2 taper from 0.75 of it)
-    reflection: float = 0.0  # [-] screen: fraction of the wake's image jet that comes back
+    reflection: float = 0.0  # [-] screen: fraction of an impinging wake that runs along it
 
 
 INNER_LOOP_CHANNELS = ("torque", "wrench")

@@ -1,4 +1,4 @@
-"""Air near the wall: rotor suction, thrust change and the wash reflected by a screen, numpy.
+"""Air near the wall: rotor suction, thrust change and the wash a screen turns along it, numpy.
 
 The wall is the plane y = y_w with its free side y < y_w; rotor i has its hub at p_i (W),
 thrust axis n_i (W), thrust T_i = k_f w_i^2 and disc radius R. Distance to the wall
@@ -21,12 +21,28 @@ d_i = y_w - p_i,y.
   along the wake z = d / cos phi (the law is for a wall normal to the axis; oblique wakes
   are an extrapolation), z held at ``min_distance`` or more. Rotors whose wake points away
   from the wall, or ``cutoff`` or more from it, keep their thrust.
-- **Reflected wash** (the screen). Each rotor's wake is a turbulent round jet (arXiv
+- **Wall jet** (the screen's wash). Each rotor's wake is a turbulent round jet (arXiv
   2403.13321: a multirotor's wash is well approximated by one) of outlet speed 2 v_h (the
-  far-wake speed of momentum theory) and diameter sqrt(2) R (the contracted slipstream);
-  a rotor blowing at the wall gets a mirror-image jet blowing back from behind it, scaled by
-  the screen's ``reflection`` coefficient (0: no screen; the impinging jet mostly turns
-  into a wall jet, so the fraction that comes back is small and not measured).
+  far-wake speed of momentum theory) and diameter sqrt(2) R (the contracted slipstream). A
+  wake blowing at the wall (cos phi = -n_i . e_y > 0) travels z = d / cos phi along its axis
+  to the impingement point p_s = p_i - z n_i, arriving with the free jet's centreline speed
+  u_s and half-width b_s (:mod:`hexsep.physics.jet`), and there it does not come back: it
+  turns and spreads along the wall as a radial wall jet. At a point q with normal distance
+  h = y_w - q_y and tangential distance r from p_s, direction e_r (in the wall, away from
+  p_s):
+
+      u(r, h) = u_m(r) exp(-ln 2 (h / delta)^2) e_r,   delta(r) = max(S_w r, b_s)
+      u_m(r)^2 = J / (rho pi r delta sqrt(pi / (2 ln 2))),   r held at b_s or more
+
+  with J = rho pi u_s^2 b_s^2 / (2 ln 2) the arriving jet's momentum flux (the Gaussian
+  profile's) and u_m^2 fixed by carrying J through every cylinder r around p_s (the outer,
+  half-Gaussian layer; the no-slip inner layer and the wall's friction left out), capped at
+  u_s. S_w = 0.09 is the radial wall jet's spreading rate (Launder & Rodi 1983 [R]). Far out
+  u_m falls as 1 / r and the layer thickens as S_w r, the self-similar radial wall jet. The
+  oblique impingement's asymmetry (more of the flux runs downstream) is left out: the flux
+  spreads evenly round p_s. Times ``reflection`` (0: no screen; 1: the whole impinging wake
+  runs along the wall). The mirror-image jet of the potential-flow picture is not the wash:
+  it stands for the wall's blocking, and an impinging jet does not blow back along its axis.
 """
 
 from __future__ import annotations
@@ -35,7 +51,10 @@ import math
 
 import numpy as np
 
-from hexsep.physics.jet import LN2
+from hexsep.physics.jet import LN2, jet_centreline_speed, jet_half_width
+
+WALL_JET_SPREAD = 0.09
+"""S_w [-]: half-thickness of a radial wall jet per unit radius (Launder & Rodi 1983 [R])."""
 
 
 def wall_distances(points_W, wall_y: float) -> np.ndarray:
@@ -82,27 +101,39 @@ def mirror_points(points_W, wall_y: float) -> np.ndarray:
     return p
 
 
-def reflected_wash(points_W, hubs_W, axes_W, thrusts, *, wall_y: float, air_density: float,
-                   rotor_radius: float, reflection: float, B: float = 5.8,
-                   S: float = 0.094) -> np.ndarray:
-    """(n, 3) air velocity [m/s] in W at the points from the rotors' wakes reflected by the
-    screen: reflection * sum over rotors blowing at the wall of the image jet's mean velocity
-    (outlet at the mirrored hub, axis the mirrored wake -n_i, speed 2 v_h, diameter sqrt 2 R;
-    :func:`hexsep.physics.jet.jet_mean_speed`, all rotors at once)."""
+def wall_jet_wash(points_W, hubs_W, axes_W, thrusts, *, wall_y: float, air_density: float,
+                  rotor_radius: float, reflection: float, B: float = 5.8, S: float = 0.094,
+                  spread: float = WALL_JET_SPREAD) -> np.ndarray:
+    """(n, 3) air velocity [m/s] in W at the points from the rotors' wakes turned along the
+    wall: reflection * sum over rotors blowing at the wall of their radial wall jets (module
+    docstring; wake speed 2 v_h, diameter sqrt 2 R, arriving after z = d / cos phi)."""
     points = np.atleast_2d(np.asarray(points_W, float))
+    out = np.zeros_like(points)
     if reflection <= 0.0:
-        return np.zeros_like(points)
-    directions = np.array(np.atleast_2d(axes_W), dtype=float)  # mirrored wakes: (-n_x, n_y, -n_z)
-    directions[:, 0] *= -1.0
-    directions[:, 2] *= -1.0
-    blowing = directions[:, 1] < 0.0  # the wake -n_i has y > 0: it blows at the wall
+        return out
+    hubs = np.atleast_2d(np.asarray(hubs_W, float))
+    wakes = -np.atleast_2d(np.asarray(axes_W, float))
     v_h = hover_induced_velocity(thrusts, air_density=air_density, rotor_radius=rotor_radius)
-    u0 = np.where(blowing, 2.0 * v_h, 0.0)[:, None]
     diameter = math.sqrt(2.0) * rotor_radius
-    rel = points[None, :, :] - mirror_points(hubs_W, wall_y)[:, None, :]  # (rotor, point, 3)
-    x = np.einsum("ipk,ik->ip", rel, directions)
-    r2 = np.einsum("ipk,ipk->ip", rel, rel) - x * x
-    u_c = np.where(x > 0.0, np.minimum(u0, B * u0 * diameter / np.maximum(x, 1e-12)), 0.0)
-    half2 = np.maximum(S * x, 0.5 * diameter) ** 2
-    speed = u_c * np.exp(-LN2 * r2 / half2)
-    return reflection * (speed.T @ directions)
+    h = wall_y - points[:, 1]
+    for hub, wake, vh in zip(hubs, wakes, np.atleast_1d(v_h), strict=True):
+        cosine = wake[1]  # the wake's component along +y, into the wall
+        d = wall_y - hub[1]
+        if cosine <= 0.0 or d <= 0.0 or vh <= 0.0:
+            continue
+        z = d / cosine
+        u_s = float(jet_centreline_speed(z, u0=2.0 * vh, diameter=diameter, B=B))
+        b_s = float(jet_half_width(z, diameter=diameter, S=S))
+        impact = hub + z * wake
+        tangential = points - impact
+        tangential[:, 1] = 0.0  # in the wall's plane
+        r = np.sqrt(np.einsum("ij,ij->i", tangential, tangential))
+        r_held = np.maximum(r, b_s)
+        delta = np.maximum(spread * r_held, b_s)
+        kinematic_flux = math.pi * u_s * u_s * b_s * b_s / (2.0 * LN2)  # J / rho
+        u_m = np.minimum(u_s, np.sqrt(kinematic_flux / (
+            math.pi * r_held * delta * math.sqrt(math.pi / (2.0 * LN2)))))
+        speed = np.where(h >= 0.0, u_m * np.exp(-LN2 * (h / delta) ** 2), 0.0)
+        direction = tangential / np.maximum(r, 1e-12)[:, None]
+        out += speed[:, None] * direction
+    return reflection * out

@@ -1,7 +1,7 @@
 """The air each part of the vehicle sees: the background wind plus a fan's jet and the wash
-a screen reflects, at the centre of pressure and at each rotor hub.
+a screen turns along the wall, at the centre of pressure and at each rotor hub.
 
-    v_w(Q) = v_wind + v_jet(p_WQ, n(t)) + v_reflected(p_WQ, hubs, axes, rotor speeds)
+    v_w(Q) = v_wind + v_jet(p_WQ, n(t)) + v_wall_jet(p_WQ, hubs, axes, rotor speeds)
 
 for Q = Cp, P_1..P_6 (:mod:`hexsep.physics.jet`, :mod:`hexsep.physics.wall_air`). The jet's
 fluctuation n(t) (3 unit-variance components, axial and two lateral) is a first-order
@@ -21,7 +21,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, Rando
 
 from hexsep.physics.aerodynamics import body_pose_W, make_point_aero_model
 from hexsep.physics.jet import jet_velocity, lateral_axes
-from hexsep.physics.wall_air import reflected_wash
+from hexsep.physics.wall_air import wall_jet_wash
 
 JET_SEED_KEY = 0x3E7_0019
 """Mixed into the scenario seed for the jet's fluctuation."""
@@ -77,10 +77,10 @@ class LocalAirVelocity(LeafSystem):
                               axes=self._jet_axes)
         if self._reflection > 0.0:
             thrust = self._model.thrust_ratio * self._speeds.Eval(context) ** 2
-            v += reflected_wash(points, points[1:], self._model.axes @ R.T, thrust,
-                                wall_y=self._wall_y, air_density=self._aero.air_density,
-                                rotor_radius=self._aero.rotor_radius,
-                                reflection=self._reflection)
+            v += wall_jet_wash(points, points[1:], self._model.axes @ R.T, thrust,
+                               wall_y=self._wall_y, air_density=self._aero.air_density,
+                               rotor_radius=self._aero.rotor_radius,
+                               reflection=self._reflection)
         return v
 
 

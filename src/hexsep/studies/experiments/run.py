@@ -34,7 +34,7 @@ BARE = "{tether: {enabled: false}, inner_loop: {enabled: false}}"
 EFFECTS = {
     "none": (),
     "fan": ("{fan: {enabled: true}}",),
-    "screen": ("{wall_air: {enabled: true, reflection: 0.1}}",),
+    "screen": ("{wall_air: {enabled: true, reflection: 1.0}}",),
     "cable": ("{tether: {enabled: true}}",),
     "inner_loop": ("{inner_loop: {enabled: true}}",),
     "slide": ("{trajectory: {slide_amplitude: 0.3}}",),
