@@ -5,6 +5,8 @@ refused in one line naming the fix."""
 import json
 from decimal import Decimal
 
+import math
+
 import numpy as np
 import pytest
 
@@ -261,23 +263,34 @@ def test_a_px4_ulog_with_esc_status_attitude_and_local_position(tmp_path):
     reports = np.zeros((len(T), 8), dtype=[("esc_rpm", "<i4"), ("esc_voltage", "<f4")])
     reports["esc_rpm"] = 6000
     writer.add(esc, us, {"esc_count": 6, "esc": reports})
+    # PX4's attitude: heading east (yaw +90 deg about NED down), nose 30 deg up (pitch about
+    # FRD y): q = q_z(90 deg) q_y(30 deg), the Hamilton product written out by hand.
+    c45, s45 = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    c15, s15 = math.cos(math.pi / 12), math.sin(math.pi / 12)
     attitude = writer.add_topic("vehicle_attitude", [("float[4]", "q")])
-    writer.add(attitude, us, {"q": (1.0, 0.0, 0.0, 0.0)})
+    writer.add(attitude, us, {"q": (c45 * c15, -s45 * s15, c45 * s15, s45 * c15)})
     position = writer.add_topic("vehicle_local_position", [
         ("float", "x"), ("float", "y"), ("float", "z"), ("float", "vx"), ("float", "vy"),
         ("float", "vz")])
-    writer.add(position, us, {"x": 1.0, "y": 2.0, "z": -3.0, "vx": 0.5, "vy": 0.0, "vz": 0.0})
+    writer.add(position, us, {"x": 1.0, "y": 2.0, "z": -3.0, "vx": 0.5, "vy": 1.0, "vz": 0.0})
     writer.close()
     assert separate(tmp_path / "px4.ulg", tmp_path / "out", "--map", "F_obse=my_wrench.f") == 0
     t, F_out, summary = read_out(tmp_path / "out")
     np.testing.assert_allclose(F_out, F.astype(np.float32).astype(float), rtol=0, atol=0)
     lines = (tmp_path / "out" / "separated.csv").read_text().splitlines()
     row = dict(zip(lines[0].split(","), lines[3].split(","), strict=True))
-    # 6000 rpm is 200 pi rad/s; NED (1, 2, -3) is ENU (2, 1, 3); a NED velocity north 0.5 m/s
-    # with the body's x north (identity attitude) is 0.5 m/s forward, FLU x.
+    # 6000 rpm is 200 pi rad/s; NED (1, 2, -3) is ENU (2, 1, 3).
     assert float(row["rotor_speeds_1 [rad/s]"]) == pytest.approx(200 * np.pi, rel=1e-12)
     assert [float(row[f"p_WB_{a} [m]"]) for a in "xyz"] == [2.0, 1.0, 3.0]
-    assert [float(row[f"v_B_{a} [m/s]"]) for a in "xyz"] == [0.5, 0.0, 0.0]
+    # The body's axes in NED, by hand: forward (0, cos 30, -sin 30) (east and up), right
+    # (-1, 0, 0) (south), down (0, sin 30, cos 30). The NED velocity (0.5, 1, 0) is then
+    # (0.866, -0.5, 0.5) FRD, i.e. (0.866, 0.5, -0.5) FLU; in ENU/FLU the body heads east
+    # (yaw 0) with its nose up (pitch -30 deg: a positive pitch about FLU y lowers the nose).
+    np.testing.assert_allclose([float(row[f"v_B_{a} [m/s]"]) for a in "xyz"],
+                               [math.cos(math.pi / 6), 0.5, -0.5], atol=1e-6)
+    np.testing.assert_allclose(
+        [float(row[f"rpy_WB_{a} [rad]"]) for a in ("roll", "pitch", "yaw")],
+        [0.0, -math.pi / 6, 0.0], atol=1e-6)
     assert summary["signals"]["rotor_speeds"]["source"] == "esc_status.esc[i].esc_rpm"
 
 
