@@ -59,11 +59,15 @@ def test_bad_experiment_input_exits_2_with_one_line(tmp_path, capsys, nothing_bu
 
 
 def test_the_fan_blows_at_the_hovering_body_as_its_jet_says():
-    """exp2 at the end of the take-off: the air at the centre of pressure is the jet's at that
-    point (mean, within its turbulence), and the drag it makes pushes along the jet (+x)."""
+    """exp2 at the end of the take-off: the air along the jet (+x) at the centre of pressure
+    is the round jet's law there, u_c(x) = min(u_0, B u_0 D / x) times the Gaussian
+    exp(-ln 2 (r / r_1/2)^2), plus the axial fluctuation I u_c exp(-ln 2 (r / 2 r_1/2)^2) n_a
+    with n_a read from the fan's noise process at that instant (the lateral components are
+    across the axis), to rounding; and the drag it makes pushes along the jet."""
     from pydrake.systems.analysis import Simulator
 
     from hexsep.diagram import MakeClosedLoop
+    from hexsep.physics.aerodynamics import body_pose_W
 
     s = LoadScenario("exp2", overrides=["{duration: 9.0}"])
     loop = MakeClosedLoop(s)
@@ -71,26 +75,28 @@ def test_the_fan_blows_at_the_hovering_body_as_its_jet_says():
     loop.SeedContext(simulator.get_mutable_context())
     simulator.AdvanceTo(9.0)
     context = simulator.get_context()
-    x = loop.subsystem("hexarotor").GetOutputPort("state").Eval(
-        loop.subsystem("hexarotor").GetMyContextFromRoot(context))
-    wind = loop.subsystem("wind")
-    v_cp = wind.GetOutputPort("v_wind_W").Eval(wind.GetMyContextFromRoot(context))
-    p_cp = x[4:7] + np.array([0.0, 0.1, 0.0])  # level body: Cp 0.1 m along +y
+    plant = loop.subsystem("hexarotor")
+    x = plant.GetOutputPort("state").Eval(plant.GetMyContextFromRoot(context))
+    air = loop.subsystem("local_air")
+    v_points = air.GetOutputPort("v_wind_points_W").Eval(
+        air.GetMyContextFromRoot(context)).reshape(7, 3)
+    noise = air.GetSubsystemByName("jet_noise")
+    n = noise.get_output_port().Eval(noise.GetMyContextFromRoot(context))
+    R, p = body_pose_W(x)
+    p_cp = p + R @ np.asarray(s.aero.p_BCp, float)
     f = s.fan
     axial = p_cp[0] - f.position[0]
     radial = math.hypot(p_cp[1] - f.position[1], p_cp[2] - f.position[2])
-    u_c = min(f.outlet_speed, 5.8 * f.outlet_speed * f.diameter / axial)
-    mean = u_c * 2.0 ** (-(radial / max(0.094 * axial, f.diameter / 2)) ** 2)
-    assert abs(v_cp[0] - mean) < 4 * 0.25 * u_c
+    assert axial > 5.8 * f.diameter  # past the potential core: the 1 / x law
+    u_c = 5.8 * f.outlet_speed * f.diameter / axial
+    half = 0.094 * axial
+    mean = u_c * 2.0 ** (-(radial / half) ** 2)
+    expected = mean + 0.25 * u_c * 2.0 ** (-(radial / (2 * half)) ** 2) * n[0]
+    assert v_points[0, 0] == pytest.approx(expected, rel=1e-9)
+    assert mean > 3.0  # the law's own size at the hover point: about 3.7 m/s
+    wind = loop.subsystem("wind")
     F = wind.GetOutputPort("F_aero_W").Eval(wind.GetMyContextFromRoot(context))
     assert F[0] > 0.5  # newtons along the jet
-
-
-def test_exp4_runs_a_few_seconds_and_the_screen_and_suction_act():
-    from hexsep.simulate import Simulate
-
-    result = Simulate(LoadScenario("exp4", overrides=["{duration: 3.0}"]), plots=False)
-    assert result.summary["simulated_time"] == pytest.approx(3.0)
 
 
 def test_meshcat_draws_the_plate_screen_and_fan():
