@@ -99,6 +99,62 @@ def test_the_fan_blows_at_the_hovering_body_as_its_jet_says():
     assert F[0] > 0.5  # newtons along the jet
 
 
+def test_exp4_s_hover_near_the_screen_feels_its_suction_and_thrust_change_by_their_laws():
+    """exp4 in its hover 0.7 m from the wall (9 s, the fan's turbulence off so that the
+    sampled air is steady): the wall's part of the loop's own aerodynamic force (the loop's
+    block less the same block without the wall's air, on the same inputs) is, rotor by rotor
+    from the state and the rotor speeds, the image-sink suction T R^2 / (32 d^2) towards the
+    wall plus Cheeseman and Bennett's thrust change (1 / (1 - (R cos phi / 4 d)^2) - 1) T
+    along the axis of each rotor whose wake blows at the wall, and it pulls towards the wall
+    by a few hundredths of a newton."""
+    from pydrake.systems.analysis import Simulator
+
+    from hexsep.diagram import MakeClosedLoop
+    from hexsep.physics.aerodynamics import body_pose_W
+    from hexsep.physics.allocation import rotor_axes, rotor_positions
+    from hexsep.systems.aerodynamics import AerodynamicWrench
+
+    s = LoadScenario("exp4", overrides=["{duration: 9.1, fan: {turbulence_intensity: 0.0}}"])
+    loop = MakeClosedLoop(s)
+    simulator = Simulator(loop.diagram)
+    loop.SeedContext(simulator.get_mutable_context())
+    period, offset = s.aero.local_sample_period, 0.5 * s.plant.time_step
+    t_sample = offset + round((9.0 - offset) / period) * period
+    simulator.AdvanceTo(t_sample)
+    simulator.AdvanceTo(t_sample + 1e-7)
+    wind = loop.subsystem("wind")
+    wind_context = wind.GetMyContextFromRoot(simulator.get_context())
+    F_loop = wind.GetOutputPort("F_aero_W").Eval(wind_context)
+    inputs = {name: wind.GetInputPort(name).Eval(wind_context)
+              for name in ("plant_state", "rotor_speeds", "v_wind_points_W")}
+    no_wall = AerodynamicWrench(aero=s.aero, hexarotor=s.hexarotor, local_air=True,
+                                wall_air=None, wall_y=s.wall.position_y,
+                                sample_period=period, sample_offset=offset)
+    context = no_wall.CreateDefaultContext()
+    for name, value in inputs.items():
+        no_wall.GetInputPort(name).FixValue(context, value)
+    Simulator(no_wall, context).Initialize()  # its initial sample
+    F_wall = F_loop - no_wall.GetOutputPort("F_aero_W").Eval(context)
+
+    R_WB, p_WB = body_pose_W(inputs["plant_state"])
+    h, a, w = s.hexarotor, s.aero, s.wall_air
+    hubs = p_WB + rotor_positions(h.arm_length) @ R_WB.T
+    axes = rotor_axes(math.radians(h.tilt_deg)) @ R_WB.T
+    d = s.wall.position_y - hubs[:, 1]
+    assert np.all((d > w.min_distance) & (d < 0.75 * w.cutoff))  # no clip, no taper
+    thrust = h.thrust_ratio * inputs["rotor_speeds"] ** 2
+    radius = a.rotor_radius
+    expected = np.zeros(3)
+    for T, di, n in zip(thrust, d, axes, strict=True):
+        expected += T * radius**2 / (32 * di**2) * np.array([0.0, 1.0, 0.0])
+        cosine = -n[1]
+        if cosine > 0:
+            expected += (1 / (1 - (radius * cosine / (4 * di)) ** 2) - 1) * T * n
+    # within 1 mN (3 % of the pull): the loop's wrench is held from its last 20 ms sample
+    np.testing.assert_allclose(F_wall, expected, atol=1e-3)
+    assert expected[1] > 0.03  # newtons towards the wall
+
+
 def test_meshcat_draws_the_plate_screen_and_fan():
     from pydrake.geometry import Meshcat
 
