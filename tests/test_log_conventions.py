@@ -3,9 +3,8 @@ is written by hand in a foreign convention and must give what the plain log give
 refused in one line naming the fix."""
 
 import json
-from decimal import Decimal
-
 import math
+from decimal import Decimal
 
 import numpy as np
 import pytest

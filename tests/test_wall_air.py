@@ -13,7 +13,6 @@ import pytest
 
 from hexsep.params import WallAirParams
 from hexsep.physics.wall_air import (
-    hover_induced_velocity,
     suction_force,
     wall_jet_wash,
     wall_thrust_ratio,
