@@ -81,6 +81,88 @@ def _write_bag_staged(series: dict, bag: Path) -> Path:
     return bag
 
 
+def _role(summary: dict, name: str) -> str:
+    """What ``name`` is in this run: the reference, the scenario's in-loop method, the
+    project's default ('' for none of them)."""
+    roles = []
+    if name == "hover_baseline":
+        roles.append("the no-ICA reference")
+    if name == summary["separation"]["method"]:
+        roles.append("in the loop: this scenario's separation.method")
+    if name == summary.get("default_method"):
+        roles.append("the project's default method")
+    return "; ".join(roles)
+
+
+def headline_lines(summary: dict) -> list[str]:
+    """The state-3 RMSE of the raw observer, of the scenario's in-loop method and of the
+    project's default method (replayed on the run) side by side."""
+    m, loop = summary["metrics"], summary["separation"]["method"]
+    default = summary.get("default_method")
+    lines = ["RMSE over state-3 (total error against the true contact force F_inte):",
+             f"  raw observer F_obse (nothing separated): {m['rmse_raw']['total']:.3f} N",
+             f"  {loop}, this scenario's in-loop method: {m['rmse_separated']['total']:.3f} N"
+             + (" (also the project's default method)" if loop == default else "")]
+    entry = summary.get("methods", {}).get(default)
+    if default is not None and default != loop:
+        figure = (f"{entry['total']:.3f} N (replayed on this run's samples)"
+                  if entry and "total" in entry else
+                  "not replayed (see the methods below)" if not entry else entry["error"])
+        lines.append(f"  {default}, the project's default method (the loop's method where a "
+                     f"scenario names none): {figure}")
+    return lines
+
+
+def method_lines(summary: dict) -> list[str]:
+    """The replayed methods, grouped: those with their own output (their figure), those whose
+    output equals another's (named), those with nothing to work with in the scenario, those
+    folded into another. Each says its role and an identification that refused its model."""
+    from hexsep.separation.replay import SAME_TOLERANCE
+    from hexsep.studies.compare.definitions import FOLDED
+
+    methods = summary.get("methods") or {}
+    if not methods:
+        return []
+    first = ["hover_baseline", summary.get("default_method"), summary["separation"]["method"]]
+    names = list(dict.fromkeys([n for n in first if n in methods] + list(methods)))
+    own, same, inapplicable, folded = [], [], [], []
+    for name in names:
+        e = methods[name]
+        notes = [r for r in [_role(summary, name)] if r]
+        status = (e.get("identification") or {}).get("status")
+        if status and status != "identified":
+            notes.append(f"its identification: {status}")
+        if e.get("failure"):
+            notes.append(f"not applied: {e['failure']}")
+        tail = f" ({'; '.join(notes)})" if notes else ""
+        if name in FOLDED:
+            figure = f"{e['total']:.3f} N, " if "total" in e else ""
+            folded.append(f"  {name}: folded into {FOLDED[name]} ({figure}an alias of it, not "
+                          f"a method of its own){tail}")
+        elif e.get("not_applicable"):
+            same_as = e.get("same_as")
+            also = f"; its output is {same_as['same_as']}'s" if same_as else ""
+            inapplicable.append(f"  {name}: {e['not_applicable']}{also}{tail}")
+        elif "total" not in e:
+            own.append(f"  {name}: failed: {e.get('error', '')}{tail}")
+        elif e.get("same_as"):
+            ref = e["same_as"]
+            same.append(f"  {name} = {ref['same_as']} ({e['total']:.3f} N): "
+                        f"{ref['why']}{tail}")
+        else:
+            own.append(f"  {name}: {e['total']:.3f} N{tail}")
+    lines = ["total RMSE over state-3 of every method, replayed on this run:", *own]
+    if same:
+        lines += ["the same output as another method, sample by sample (within "
+                  f"{SAME_TOLERANCE:.0e} N; counted once):".replace("e-0", "e-"), *same]
+    if inapplicable:
+        lines += ["not applicable here (nothing to work with in this scenario; the figure is "
+                  "in summary.json):", *inapplicable]
+    if folded:
+        lines += ["folded into another method:", *folded]
+    return lines
+
+
 def _run_simulation(args, scenario, out: Path, record: Path | None) -> int:
     from hexsep.simulate import Simulate, SimulationDiverged, SimulationInterrupted
 
@@ -114,8 +196,8 @@ def _run_simulation(args, scenario, out: Path, record: Path | None) -> int:
               f"the separation's interaction phase (state 3, from about the sinus 2 start at "
               f"{starts['sinus2']:.1f} s); give a --duration beyond it, or none")
     else:
-        print(f"RMSE over state-3, raw observer: {m['rmse_raw']['total']:.3f} N, "
-              f"separated: {m['rmse_separated']['total']:.3f} N")
+        for line in headline_lines(s):
+            print(line)
     if "rmse_observer" in m and s["separation_phases"]["interaction_start"] is not None:
         print(f"observer's lag (F_inte_filt vs F_inte): "
               f"{m['rmse_observer']['total']:.3f} N; F_inte_hat vs F_inte_filt: "
@@ -132,12 +214,8 @@ def _run_simulation(args, scenario, out: Path, record: Path | None) -> int:
               f"contact losses {fc['contact_losses']}")
     if s["separation"]["failure"]:
         print(f"separation not applied: {s['separation']['failure']}")
-    if s.get("methods"):
-        print("total RMSE over state-3 of every method, replayed on this run:")
-        for name, errors in s["methods"].items():
-            tail = (f"{errors['total']:.3f} N" if "total" in errors else errors.get("error", ""))
-            mark = " (in the loop)" if name == s["separation"]["method"] else ""
-            print(f"  {name}: {tail}{mark}")
+    for line in method_lines(s):
+        print(line)
     print(f"real-time factor: {s['real_time_factor']:.2f} "
           f"({s['simulated_time']:.1f} sim s in {s['wall_time']:.1f} wall s)")
     return 0

@@ -22,11 +22,11 @@ from hexsep.physics.kinematics import (
 )
 from hexsep.physics.trajectory import PHASE_NAMES, phase_start_times
 from hexsep.results import write_series, write_summary, write_text
-from hexsep.scenario import Scenario, ScenarioHash, believed_model
+from hexsep.scenario import Scenario, ScenarioHash, SeparationParams, believed_model
 from hexsep.separation import ESTIMATORS
 from hexsep.separation.model import model_summary
 from hexsep.separation.phases import CALIBRATION, INTERACTION, phase_config
-from hexsep.separation.replay import compare_methods
+from hexsep.separation.replay import BASELINE, replay_errors, replay_methods, same_outputs
 from hexsep.separation.stream import body_velocities
 
 MAX_DISTANCE = 100.0  # [m] from the origin before a run counts as diverged
@@ -61,6 +61,8 @@ class RunResult:
     files: list[Path] = field(default_factory=list)
     loop: ClosedLoop | None = None
     separator_state: object = None  # the separator's final SeparatorState (buffers, fit)
+    # Each method's F_inte_hat (n, 3) [N] in B from the summary's replay ({} if none).
+    estimates: dict = field(default_factory=dict)
 
 
 def _inside(path: Path, folder: Path) -> bool:
@@ -140,14 +142,48 @@ def plant_equivalents(scenario: Scenario) -> dict:
     return out
 
 
-def _compare_methods(scenario: Scenario, series: dict) -> dict:
-    out = compare_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
+DEFAULT_METHOD = SeparationParams().method
+"""The project's default method: the one a scenario that names none runs in the loop."""
+
+
+def airspeed_air(scenario: Scenario) -> bool:
+    """Whether the scenario's air force follows the vehicle's airspeed: an airspeed wind, a
+    fan or the wall's air (the thesis's wind is a force with no velocity)."""
+    return ((scenario.wind.enabled and scenario.wind.model == "airspeed")
+            or scenario.fan.enabled or scenario.wall_air.enabled)
+
+
+def not_applicable(scenario: Scenario, method: str) -> str:
+    """Why ``method`` has nothing to work with in ``scenario`` ('' when it has): a method
+    that reads the power telemetry finds the airspeed from it and the air force from the
+    airspeed, which says nothing where the air force does not follow the airspeed."""
+    if "rotor_power" in ESTIMATORS[method].reads and not airspeed_air(scenario):
+        wind = (f"wind.model {scenario.wind.model}: eq. 4.4's force, no airspeed"
+                if scenario.wind.enabled else "no wind, no fan, no wall air")
+        return ("it finds the airspeed from the power telemetry, but this scenario's air "
+                f"force does not follow the airspeed ({wind})")
+    return ""
+
+
+def _compare_methods(scenario: Scenario, series: dict) -> tuple[dict, dict]:
+    runs = replay_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
                           config=phase_config(scenario), model=believed_model(scenario),
                           p_BE=scenario.hexarotor.p_BE)
+    out = replay_errors(series, runs, seed=scenario.seed, model=believed_model(scenario))
     for entry in out.values():
         if isinstance(entry.get("identification"), dict):
             entry["identification"]["plant"] = plant_equivalents(scenario)
-    return out
+    estimates = {m: run.replay.F_inte_hat for m, run in runs.items() if run.replay is not None}
+    # The reference first, then the project's default and the loop's method: an equal output
+    # is named after the first of these it equals.
+    first = [BASELINE, DEFAULT_METHOD, scenario.separation.method]
+    order = list(dict.fromkeys([*first, *sorted(ESTIMATORS)]))
+    same = same_outputs({m: run.replay for m, run in runs.items() if run.replay is not None},
+                        np.asarray(series["phase"]) == INTERACTION, order=order)
+    for method, entry in out.items():
+        entry["same_as"] = same.get(method)
+        entry["not_applicable"] = not_applicable(scenario, method) or None
+    return out, estimates
 
 
 def _other_fit(separator_state) -> dict | None:
@@ -161,11 +197,13 @@ def _other_fit(separator_state) -> dict | None:
 def summarize(
     scenario: Scenario, series: dict, *, separator_state, wall_time: float, simulated: float,
     diverged: SimulationDiverged | None, replay_methods: bool = True,
+    methods: dict | None = None,
 ) -> dict:
     """The JSON summary: metrics, separation diagnostics, phase times, speed.
 
     ``replay_methods`` False leaves ``methods`` empty (``methods_replayed`` False): a study
     that replays the methods itself (``hexsep compare``) does not pay for it twice.
+    ``methods``: the replay's entries when the caller made it (else replayed here).
     """
     starts = phase_start_times(scenario.trajectory)
     interaction = series["phase"] == INTERACTION
@@ -192,9 +230,11 @@ def summarize(
         "force_control": {"feedback": scenario.force_control.feedback,
                           "feedforward": scenario.controller.feedforward,
                           **force_control_metrics(series)},
-        "methods": (_compare_methods(scenario, series)
+        "methods": (methods if methods is not None
+                    else _compare_methods(scenario, series)[0]
                     if interaction.any() and replay_methods else {}),
         "methods_replayed": replay_methods,
+        "default_method": DEFAULT_METHOD,
         # What the methods believed, beside the plant's values they stand for.
         "estimator_model": {"believed": model_summary(believed_model(scenario)),
                             "plant": model_summary(believed_model(scenario, exact=True))},
@@ -276,11 +316,16 @@ def Simulate(
     series = collect_series(loop, context)
     separator = loop.subsystem("separator")
     separator_state = separator.state(separator.GetMyContextFromRoot(context))
+    methods, estimates = {}, {}
+    if replay_methods and np.any(series["phase"] == INTERACTION):
+        methods, estimates = _compare_methods(scenario, series)
     summary = summarize(
         scenario, series, separator_state=separator_state, wall_time=wall_time,
         simulated=context.get_time(), diverged=diverged, replay_methods=replay_methods,
+        methods=methods,
     )
-    result = RunResult(scenario, series, summary, loop=loop, separator_state=separator_state)
+    result = RunResult(scenario, series, summary, loop=loop, separator_state=separator_state,
+                       estimates=estimates)
     recording = None
     if record is not None:
         loop.visualizers[0].StopRecording()

@@ -137,8 +137,14 @@ def compare_methods(series: dict, methods: list[str], *, seed: int, config: Phas
 
     Errors as :func:`method_errors`, plus ``bad_samples`` and ``failure``.
     """
-    results = {}
     runs = replay_methods(series, methods, seed=seed, config=config, model=model, p_BE=p_BE)
+    return replay_errors(series, runs, seed=seed, model=model)
+
+
+def replay_errors(series: dict, runs: dict[str, MethodReplay], *, seed: int,
+                  model: EstimatorParams | None = None) -> dict:
+    """:func:`compare_methods`' entries for replays already made (:func:`replay_methods`)."""
+    results = {}
     for method, run in runs.items():
         if run.replay is None:
             results[method] = {"error": run.error}
