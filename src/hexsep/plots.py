@@ -133,23 +133,34 @@ def plot_spectra(prio: np.ndarray, cali: np.ndarray, diagnostics: dict, period: 
     return save_figure(fig, path)
 
 
-def plot_estimate(series: dict, path: Path, *, error: bool = False) -> Path:
-    """Estimated vs true interaction force (Fig. 4.15), or their errors (Fig. 4.16)."""
+def plot_estimate(series: dict, path: Path, *, error: bool = False, method: str = "",
+                  others: tuple = ()) -> Path:
+    """Estimated vs true interaction force (Fig. 4.15), or their errors (Fig. 4.16).
+
+    ``method`` names the logged estimate's method; ``others`` are (label, F_inte_hat (n, 3))
+    of further methods drawn beside it (a replay on the same samples)."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     mask = series["phase"] >= CALIBRATION
     t = series["t"][mask]
+    name = f" ({method})" if method else ""
     for i, ax in enumerate(axes):
         truth = series["F_inte"][mask, i]
         raw = series["F_obse"][mask, i]
         separated = series["F_inte_hat"][mask, i]
         if error:
             ax.plot(t, raw - truth, "C1", lw=0.8, label="F_obse - F_inte (raw)")
-            ax.plot(t, separated - truth, "C2", lw=0.8, label="F_inte_hat - F_inte (separated)")
+            ax.plot(t, separated - truth, "C2", lw=0.8,
+                    label=f"F_inte_hat - F_inte (separated{name})")
+            for k, (label, estimate) in enumerate(others):
+                ax.plot(t, estimate[mask, i] - truth, f"C{3 + k}", lw=0.8,
+                        label=f"F_inte_hat - F_inte ({label})")
             ax.axhline(0.0, color="k", lw=0.5)
         else:
             ax.plot(t, truth, "k", lw=1, label="true F_inte")
             ax.plot(t, raw, "C1", lw=0.8, label="observed F_obse")
-            ax.plot(t, separated, "C2", lw=0.8, label="separated F_inte_hat")
+            ax.plot(t, separated, "C2", lw=0.8, label=f"separated F_inte_hat{name}")
+            for k, (label, estimate) in enumerate(others):
+                ax.plot(t, estimate[mask, i], f"C{3 + k}", lw=0.8, label=f"F_inte_hat ({label})")
         ax.set_ylabel(f"F_{AXES[i]} [N]")
         _mark_separation(ax, series)
     axes[0].legend(loc="lower left", fontsize=8)
@@ -176,6 +187,13 @@ def PlotRun(result, out_dir: Path) -> list[Path]:
         files.append(plot_spectra(state.F_prio, state.F_cali, diagnostics,
                                   result.scenario.separation.sample_period, out / "spectra.png"))
     if (s["phase"] >= CALIBRATION).any():
-        files.append(plot_estimate(s, out / "interaction.png"))
-        files.append(plot_estimate(s, out / "interaction_error.png", error=True))
+        loop, others = result.scenario.separation.method, []
+        default = result.summary.get("default_method")
+        if default != loop and default in result.estimates:
+            others.append((f"{default}, the project's default, replayed",
+                           result.estimates[default]))
+        method = f"{loop}, in the loop"
+        files.append(plot_estimate(s, out / "interaction.png", method=method, others=others))
+        files.append(plot_estimate(s, out / "interaction_error.png", error=True, method=method,
+                                   others=others))
     return files

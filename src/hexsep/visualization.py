@@ -125,6 +125,27 @@ def DrawExperimentScene(meshcat, scenario, prefix: str = "/hexsep/scene") -> lis
     return drawn
 
 
+CAMERA_OFFSET = np.array([-1.5, -1.9, 0.9])
+"""[m] the camera from its target, W: behind the vehicle (from the take-off side), to its
+left and above, 2.6 m away, so the vehicle (1 m across the rotors) and the part of the wall
+it slides along (the square's +-0.6 m) fill a 1280x800 view."""
+
+DEFAULT_TARGET = np.array([0.0, 4.75, 1.0])
+"""[m] the camera's target without a scenario: the default push point's neighbourhood."""
+
+
+def camera_pose(scenario=None) -> tuple[np.ndarray, np.ndarray]:
+    """(camera, target) in W [m]: the target half way between the vehicle at the wall
+    (body at the wall minus its tool's reach, at the hover height) and the wall."""
+    if scenario is None:
+        target = DEFAULT_TARGET.copy()
+    else:
+        reach = abs(float(scenario.hexarotor.p_BE[1]))
+        target = np.array([0.0, scenario.wall.position_y - reach / 2,
+                           scenario.trajectory.hover_height])
+    return target + CAMERA_OFFSET, target
+
+
 def AddVisualization(builder, hexarotor, *, meshcat, scenario=None) -> list:
     """Adds MeshcatVisualizer, ContactVisualizer and ForceArrows; returns them. With a
     ``scenario`` of the experiments (a fan, the wall's air or the experiment path), draws
@@ -157,5 +178,5 @@ def AddVisualization(builder, hexarotor, *, meshcat, scenario=None) -> list:
         builder.GetSubsystemByName("wind").GetOutputPort("v_wind_W"),
         arrows.GetInputPort("v_wind_W"),
     )
-    meshcat.SetCameraPose([-3.0, -2.5, 2.0], [0.0, 1.5, 0.5])  # take-off point and wall
+    meshcat.SetCameraPose(*camera_pose(scenario))  # the vehicle at the wall, and the wall
     return [visualizer, contact, arrows]
