@@ -12,6 +12,7 @@ import os
 import re
 import shutil
 import signal
+import struct
 import subprocess
 import tempfile
 from pathlib import Path
@@ -45,6 +46,10 @@ MIN_CENTRE_STD = 0.03  # a drawn scene's centre is ~0.07; a blank page's is 0
 MIN_COLOURS = 50  # distinct 5-bit RGB colours; a drawn scene has > 100, a blank page 1
 MIN_WALL_FRACTION = 0.02  # of the image in the wall's beige; the default camera shows ~0.18
 MIN_ROTOR_PIXELS = 20  # red (front) and blue (back) rotor pixels each
+MIN_VEHICLE_SPAN = 100  # [px] of 800 the hovering vehicle spans (measured 127 at 10 s of wind_45;
+#                         39 with the earlier camera 5 m back)
+VEHICLE_GAP = 15  # [px] rotor pixels closer than this belong to one drawn vehicle
+ARROW_RIM = 4  # [px] around the wind arrow's light blue, its darker rim
 
 pytestmark = pytest.mark.browser
 needs_chromium = needs_tool(
@@ -108,6 +113,23 @@ def rotor_pixels(rgb: np.ndarray) -> tuple[int, int]:
     return int(red.sum()), int(blue.sum())
 
 
+def vehicle_span(rgb: np.ndarray) -> int:
+    """[px] width of the largest cluster of rotor pixels (red or a blue with little green,
+    not the wind arrow's light blue): how wide the vehicle is drawn."""
+    from scipy import ndimage
+
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    rotors = ((r > 0.55) & (g < 0.35) & (b < 0.35)) | ((b > 0.5) & (r < 0.35) & (g < 0.35))
+    arrow = ndimage.binary_dilation((b > 0.75) & (g > 0.4) & (r < 0.35), iterations=ARROW_RIM)
+    rotors &= ~arrow  # the wind arrow's shaded rim is as dark a blue as a rotor
+    labels, n = ndimage.label(ndimage.binary_dilation(rotors, iterations=VEHICLE_GAP))
+    if n == 0:
+        return 0
+    sizes = ndimage.sum(rotors, labels, range(1, n + 1))
+    columns = np.nonzero((labels == 1 + int(np.argmax(sizes))) & rotors)[1]
+    return int(columns.max() - columns.min())
+
+
 def missing_scene(rgb: np.ndarray) -> list[str]:
     """What the screenshot lacks to count as a drawn Meshcat scene; empty when it is drawn."""
     h, w, _ = rgb.shape
@@ -161,14 +183,62 @@ def test_recording_draws_the_scene(recording, tmp_path):
     assert missing_scene(rgb) == []
 
 
+@pytest.fixture(scope="module")
+def hover_recording(tmp_path_factory) -> tuple[Path, dict]:
+    """A 10 s recording of wind_45 (the hexarotor hovering 0.2 m from the wall) and its run's
+    time series."""
+    from hexsep.results import read_series
+
+    out = tmp_path_factory.mktemp("hover_recording")
+    record = run_recording(out, duration=10.0)
+    return record, read_series(out / "timeseries.csv")
+
+
+def recorded_camera(html: str) -> tuple[np.ndarray, np.ndarray]:
+    """(camera, target) in Drake's z-up W [m], from the recording's camera commands (three.js
+    is y-up: its (x, y, z) is Drake's (x, z, -y))."""
+    def vector(blob: bytes) -> np.ndarray:  # msgpack: "value": a 3-array of float64
+        at = blob.index(b"\xa5value\x93") + 7
+        values = [struct.unpack(">d", blob[at + 9 * k + 1: at + 9 * k + 9])[0]
+                  for k in range(3) if blob[at + 9 * k] == 0xCB]
+        assert len(values) == 3, blob
+        x, y, z = values
+        return np.array([x, -z, y])
+
+    commands = meshcat_commands(html)
+    position = [c for c in commands if b"/Cameras/default/rotated/<object>" in c
+                and b"position" in c]
+    target = [c for c in commands if b"set_target" in c[:40]]
+    assert position and target, "the recording sets no camera"
+    return vector(position[-1]), vector(target[-1])
+
+
+def test_the_recording_opens_framing_the_vehicle_at_the_wall(hover_recording):
+    """The camera looks at the hovering vehicle from close by, with the wall behind it in view:
+    target within 0.6 m of the body, the body at most 3.5 m from the camera, and the wall's
+    point ahead of the body within 25 deg of the view direction."""
+    record, series = hover_recording
+    camera, target = recorded_camera(record.read_text())
+    body = series["p_WB"][-1]
+    assert body[1] > 4.0 and abs(body[2] - 1.0) < 0.1  # hovering in front of the wall
+    assert np.linalg.norm(target - body) < 0.6, (target, body)
+    assert np.linalg.norm(camera - body) < 3.5, (camera, body)
+    wall = np.array([body[0], LoadScenario("wind_45").wall.position_y, body[2]])
+    view, to_wall = target - camera, wall - camera
+    angle = np.degrees(np.arccos(view @ to_wall / np.linalg.norm(view) / np.linalg.norm(to_wall)))
+    assert angle < 25.0, angle
+
+
 @needs_chromium
-def test_recording_shows_the_hexarotor_at_the_wall(tmp_path):
-    """After 10 s the hexarotor hovers in front of the wall, in the default camera's view."""
-    record = run_recording(tmp_path, duration=10.0)
+def test_recording_shows_the_hexarotor_at_the_wall(hover_recording, tmp_path):
+    """After 10 s the hexarotor hovers in front of the wall, in the default camera's view,
+    drawn large enough to see (MIN_VEHICLE_SPAN of the 800 px width)."""
+    record, _ = hover_recording
     rgb = screenshot(record, tmp_path / "recording.png", animation_time=10.0)
     assert missing_scene(rgb) == []
     red, blue = rotor_pixels(rgb)
     assert red >= MIN_ROTOR_PIXELS and blue >= MIN_ROTOR_PIXELS, (red, blue)
+    assert vehicle_span(rgb) >= MIN_VEHICLE_SPAN, vehicle_span(rgb)
 
 
 @needs_chromium
