@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from observer_truth import filtered_truth
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
@@ -148,3 +149,35 @@ def test_observer_tracks_the_oracle_with_an_exact_model_and_no_wind(control_rate
     to_oracle = rmse(F_obse, F_filt, contact)["total"]
     to_truth = rmse(F_obse, F_inte, contact)["total"]
     assert to_oracle < 0.07 and to_oracle < 0.05 * to_truth, (to_oracle, to_truth)
+
+
+def test_the_logged_oracle_is_the_observer_recursion_on_the_true_forces(
+        true_forces_at_the_observer_rate):
+    """A closed-loop run with contact, airspeed wind and a tether (gust_45 with the tether on):
+    the time series' F_inte_filt and F_dist_filt, which the error budget subtracts, equal the
+    observer's first-order recursion run by hand (numpy, from the thesis's equations) on the
+    plant's true contact force (from ContactResults, where the oracle reads the generalized
+    contact force) and on the true air and tether forces rotated into B with Drake's
+    quaternion, to the decay of the hand recursion's zero start (bound 1.1e-8 N, measured
+    2e-15 N). Every logged row from 18.5 s to 23 s (the push from 19.7 s). What the test can
+    see: F_dist_filt replaced by the unfiltered F_dist is the observer's lag away (0.46 N RMS),
+    by noise more, and a gain 10 % off 0.02 N RMS (0.4 N at the impact), each 10^6 times the
+    bound or more; the margins are asserted below."""
+    truth = true_forces_at_the_observer_rate
+    s = truth["series"]
+    ref = filtered_truth(truth)
+    rows, bound = ref["log_rows"], max(ref["bound"], 1e-12)
+    assert bound < 2e-8 and len(rows) >= 90
+    assert (np.abs(s["F_inte"][rows, 1]) > 5.0).sum() > 40  # pushing on the wall
+    assert np.abs(s["F_tether"][rows]).max() > 0.1 and np.abs(s["F_aero"][rows]).max() > 1.0
+    np.testing.assert_allclose(s["F_inte_filt"][rows], ref["log_inte"], rtol=0, atol=bound)
+    np.testing.assert_allclose(s["F_dist_filt"][rows], ref["log_dist"], rtol=0, atol=bound)
+
+    # The test's reach: what a broken oracle would give, against the bound.
+    def rms(e):
+        return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
+
+    off = filtered_truth(truth, gain=1.1 * truth["gain"])
+    for name in ("F_inte_filt", "F_dist_filt"):
+        assert rms(off[name] - ref[name]) > 1e6 * bound
+        assert rms(ref[name] - ref[name.replace("_filt", "")]) > 1e6 * bound  # unfiltered

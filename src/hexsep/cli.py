@@ -122,9 +122,9 @@ def _run_simulation(args, scenario, out: Path, record: Path | None) -> int:
               f"{m['rmse_separation']['total']:.3f} N")
     if "budget" in m and s["separation_phases"]["interaction_start"] is not None:
         b = m["budget"]
-        print(f"error budget (RMS, they add up as signals): lag {b['lag']['total']:.3f}, "
-              f"observer's own {b['observer']['total']:.3f}, separation proper "
-              f"{b['separation']['total']:.3f} N (total {b['total']['total']:.3f} N)")
+        print(f"error budget (RMS): lag {b['lag']['total']:.3f}, observer's own "
+              f"{b['observer']['total']:.3f}, remainder {b['remainder']['total']:.3f} N "
+              f"(total {b['total']['total']:.3f} N)")
     fc = s.get("force_control")
     if fc and fc["samples"]:
         print(f"push on the wall, feedback {fc['feedback']}: error RMS "

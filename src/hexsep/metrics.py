@@ -31,9 +31,10 @@ def separation_metrics(series: dict) -> dict:
 
     ``rmse_raw``: F_obse vs F_inte; ``rmse_separated``: F_inte_hat vs F_inte (total);
     ``rmse_observer``: F_inte_filt vs F_inte, the observer's lag (a reference, not a bound:
-    see :func:`error_budget`); ``rmse_separation``: F_inte_hat vs F_inte_filt. The last two
-    need the oracle's F_inte_filt in the log; ``budget`` (with F_dist_filt too) the three
-    terms that add up.
+    see :func:`error_budget`); ``rmse_separation``: F_inte_hat vs F_inte_filt, the separation
+    error (the budget's observer term plus its remainder). The last two need the oracle's
+    F_inte_filt in the log; ``budget`` (with F_dist_filt too) :func:`error_budget`: lag,
+    observer and remainder.
     """
     interaction = series["phase"] == INTERACTION
     metrics = {
@@ -110,24 +111,30 @@ def force_control_metrics(series: dict) -> dict:
     }
 
 
-BUDGET_TERMS = ("lag", "observer", "separation")
-"""The error budget's terms, in the order they add up (SPEC §5)."""
+BUDGET_TERMS = ("lag", "observer", "remainder")
+"""The error budget's terms (SPEC §5); the last is defined as what the other two leave."""
 
 
 def error_budget(series: dict, F_inte_hat: np.ndarray, mask: np.ndarray | None = None) -> dict:
-    """The total error F_inte_hat - F_inte split into three signals that add up exactly:
+    """The total error F_inte_hat - F_inte split into the observer's lag, its own error, and
+    the remainder, defined as what those two leave:
 
         lag        = F_inte_filt - F_inte                    the observer's lag to the contact
         observer   = F_obse - F_dist_filt                    the observer's own error (motion,
                                                              model, rates), against the true
                                                              total disturbance through its
                                                              own first-order dynamics
-        separation = F_inte_hat - F_inte_filt - observer     the separation proper
+        remainder  = F_inte_hat - F_inte_filt - observer     the rest
+                   = (F_dist_filt - F_inte_filt) - (F_obse - F_inte_hat)
+
+    The remainder is, equivalently, the air and tether forces through the observer's dynamics
+    less what the method removes from F_obse. The three add up to the total by construction,
+    whatever the oracle computes: what the budget rests on is the oracle's F_inte_filt and
+    F_dist_filt (tested against the observer's recursion run by hand on the true forces).
 
     Over the rows where ``mask`` (default state-3): each term's RMS per axis and total [N],
-    the total's, the cross terms 2 <e_i, e_j> [N^2] so that
-    total_ms = sum_i ms_i + sum_{i<j} cross_ij (mean squares summed over the axes), and
-    ``residual``: the largest |total - sum of the terms| [N] over samples (rounding only).
+    the total's, and the cross terms 2 <e_i, e_j> [N^2] so that
+    total_ms = sum_i ms_i + sum_{i<j} cross_ij (mean squares summed over the axes).
     Neither lag nor observer is a bound by itself: a method can cancel part of the
     observer's error, which is correlated with the contact.
     """
@@ -139,13 +146,11 @@ def error_budget(series: dict, F_inte_hat: np.ndarray, mask: np.ndarray | None =
     F_obse = np.asarray(series["F_obse"], float)[mask]
     total = np.asarray(F_inte_hat, float)[mask] - F_inte
     terms = {"lag": F_filt - F_inte, "observer": F_obse - F_dist}
-    terms["separation"] = np.asarray(F_inte_hat, float)[mask] - F_filt - terms["observer"]
+    terms["remainder"] = np.asarray(F_inte_hat, float)[mask] - F_filt - terms["observer"]
     out = {"total": rmse(total, np.zeros_like(total))}
     for name in BUDGET_TERMS:
         out[name] = rmse(terms[name], np.zeros_like(total))
     n = max(len(total), 1)
     out["cross"] = {f"{a}*{b}": float(2.0 * np.sum(terms[a] * terms[b]) / n)
                     for i, a in enumerate(BUDGET_TERMS) for b in BUDGET_TERMS[i + 1:]}
-    out["residual"] = (float(np.max(np.abs(total - sum(terms.values())))) if len(total)
-                       else 0.0)
     return out

@@ -11,8 +11,14 @@ interaction force this way gives F_inte_filt, the true total disturbance F_dist_
 references, not bounds: the observer's own error F_obse - F_dist_filt (motion, model, rates)
 is correlated with the contact, and a method can cancel part of it (lever_arm beat
 F_inte_filt in 40 of 70 runs). The error budget (:func:`hexsep.metrics.error_budget`) splits
-F_inte_hat - F_inte into the lag F_inte_filt - F_inte, the observer's own error and the
-separation proper, three signals that add up.
+F_inte_hat - F_inte into the lag F_inte_filt - F_inte, the observer's own error
+F_obse - F_dist_filt and the remainder, defined as what those two leave; the budget rests on
+these two references, not on its sum.
+
+Timing: Drake applies the plant's step (an unrestricted update) before the discrete updates
+of the same instant, so the update at k T reads the plant after its step at k T and the
+other blocks (rotors, wind field, air model) before their own update, as the wrench
+observer does.
 """
 
 from __future__ import annotations

@@ -130,15 +130,15 @@ def _best(e: dict, key: str = "separation") -> tuple[str | None, float | None]:
 
 def _holding_term(e: dict, m: str) -> str:
     """The separation error is F_inte_hat - F_inte_filt = the observer's own error + the
-    separation proper (the lag is outside it): which of the two holds it."""
+    budget's remainder (the lag is outside it): which of the two holds it."""
     b = e["methods"][m].get("budget") or {}
-    terms = {k: _mean(b.get(k)) for k in ("observer", "separation")}
+    terms = {k: _mean(b.get(k)) for k in ("observer", "remainder")}
     terms = {k: v for k, v in terms.items() if v is not None}
     if not terms:
         return "no budget"
     k = max(terms, key=terms.get)
-    other = "separation" if k == "observer" else "observer"
-    name = {"observer": "the observer's own error", "separation": "the separation proper"}
+    other = "remainder" if k == "observer" else "observer"
+    name = {"observer": "the observer's own error", "remainder": "the budget's remainder"}
     return (f"held by {name[k]} ({terms[k]:.3f} N RMS; {name[other]} "
             f"{terms.get(other, float('nan')):.3f} N)")
 
@@ -196,18 +196,16 @@ def _model_targets(result: dict) -> list[str]:
 
 def _budget_table(result: dict) -> list[str]:
     out = ["## Error budget", "",
-           "Each method's state-3 error as three signals that add up exactly "
-           "(`hexsep.metrics.error_budget`): *lag* F_inte_filt - F_inte (the observer's lag to "
-           "the contact), *observer* F_obse - F_dist_filt (the observer's own error while the "
-           "vehicle moves, against the true total disturbance through its own dynamics), "
-           "*separation* the rest. RMS totals [N], mean over seeds; the squares add up with the "
-           "cross terms kept in compare.json (neither lag nor observer is a bound: a method can "
-           "cancel part of the observer's error). Largest |total - sum of terms| over every "
-           "sample of every run and method: "]
-    residual = max((v.get("budget_residual") or 0.0 for e in result["scenarios"].values()
-                    for v in e["methods"].values()), default=0.0)
-    out[-1] += f"{residual:.1e} N."
-    out += ["", "| scenario | method | total | lag | observer | separation |",
+           "Each method's state-3 error split three ways (`hexsep.metrics.error_budget`): "
+           "*lag* F_inte_filt - F_inte (the observer's lag to the contact), *observer* F_obse - "
+           "F_dist_filt (the observer's own error while the vehicle moves, against the true "
+           "total disturbance through its own dynamics) and *remainder*, defined as what those "
+           "two leave of the total, (F_dist_filt - F_inte_filt) - (F_obse - F_inte_hat): the "
+           "air and tether forces through the observer's dynamics less what the method removes "
+           "from F_obse. The three add up by construction. RMS totals [N], mean over seeds; "
+           "the squares add up with the cross terms kept in compare.json (neither lag nor "
+           "observer is a bound: a method can cancel part of the observer's error)."]
+    out += ["", "| scenario | method | total | lag | observer | remainder |",
             "|---|---|---|---|---|---|"]
     for n, e in result["scenarios"].items():
         m, _ = _best(e)
@@ -217,7 +215,7 @@ def _budget_table(result: dict) -> list[str]:
             v = e["methods"][method]
             b = v.get("budget") or {}
             out.append(f"| {n} | {method} | {_ci(v['total'])} | {_ci(b.get('lag'))} | "
-                       f"{_ci(b.get('observer'))} | {_ci(b.get('separation'))} |")
+                       f"{_ci(b.get('observer'))} | {_ci(b.get('remainder'))} |")
     return [*out, ""]
 
 

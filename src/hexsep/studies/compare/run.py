@@ -100,8 +100,8 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
     Every method is built with what the run's scenario says the methods believe
     (:func:`hexsep.scenario.believed_model`: the estimator section, by default a stated
     mismatch), never the plant's parameters. Each method's entry: ``total``, ``separation``
-    (RMSE totals [N]), ``separation_y`` (its body-y part, the wall normal), ``budget`` (the
-    three terms that add up, :func:`hexsep.metrics.error_budget`, totals and y), ``same_as``
+    (RMSE totals [N]), ``separation_y`` (its body-y part, the wall normal), ``budget`` (lag,
+    observer and remainder, :func:`hexsep.metrics.error_budget`, totals and y), ``same_as``
     (the earlier method its output equals within SAME_TOLERANCE, and why),
     ``identification`` (its status, for a method that identifies), ``cost_per_sample`` [s],
     ``bad_samples``, ``failure``; or ``error``. Also ``raw`` and ``observer`` totals, and
@@ -110,7 +110,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
     With ``estimates`` (a path), also writes every replayed method's F_inte_hat there
     (:func:`write_estimates`).
     """
-    from hexsep.metrics import error_budget, separation_metrics
+    from hexsep.metrics import BUDGET_TERMS, error_budget, separation_metrics
     from hexsep.results import read_series
     from hexsep.scenario import LoadScenario, believed_model
     from hexsep.separation import make_estimator
@@ -140,8 +140,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
             return None
         b = error_budget(series, F_inte_hat, interaction)
         return {**{k: {"total": b[k]["total"], "y": b[k]["y"]}
-                   for k in ("total", "lag", "observer", "separation")},
-                "cross": b["cross"], "residual": b["residual"]}
+                   for k in ("total", *BUDGET_TERMS)}, "cross": b["cross"]}
 
     clairvoyant = replay_methods(series, [CLAIRVOYANT], seed=scenario.seed, config=config,
                                  model=believed_model(scenario, exact=True),
@@ -225,6 +224,8 @@ def aggregate(records: list[dict], methods: list[str]) -> dict:
 
     A family's value for one seed is the mean over its scenarios at that seed index.
     """
+    from hexsep.metrics import BUDGET_TERMS
+
     ok = [r for r in records if r.get("status") in ("done", "skipped") and "methods" in r]
     scenarios: dict[str, dict] = {}
     for name in dict.fromkeys(r["name"] for r in ok):
@@ -241,9 +242,7 @@ def aggregate(records: list[dict], methods: list[str]) -> dict:
                 "separation": mean_interval([v.get("separation") for v in values]),
                 "separation_y": mean_interval([v.get("separation_y") for v in values]),
                 "budget": {k: mean_interval([b.get(k, {}).get("total") for b in budgets])
-                           for k in ("lag", "observer", "separation")},
-                "budget_residual": max((b.get("residual", 0.0) for b in budgets),
-                                       default=None),
+                           for k in BUDGET_TERMS},
                 "same_as_runs": sum(1 for x in same if x),
                 "same_as": (same[0]["same_as"] if same and all(
                     x and x["same_as"] == same[0]["same_as"] for x in same) else None),
