@@ -158,11 +158,11 @@ def test_the_logged_oracle_is_the_observer_recursion_on_the_true_forces(
     observer's first-order recursion run by hand (numpy, from the thesis's equations) on the
     plant's true contact force (from ContactResults, where the oracle reads the generalized
     contact force) and on the true air and tether forces rotated into B with Drake's
-    quaternion, to the decay of the hand recursion's zero start (bound 1.1e-8 N, measured
-    2e-15 N). Every logged row from 18.5 s to 23 s (the push from 19.7 s). What the test can
-    see: F_dist_filt replaced by the unfiltered F_dist is the observer's lag away (0.46 N RMS),
-    by noise more, and a gain 10 % off 0.02 N RMS (0.4 N at the impact), each 10^6 times the
-    bound or more; the margins are asserted below."""
+    quaternion, to the decay of the hand recursion's zero start (bound 1.1e-8 N; measured
+    9.9e-11 N for F_dist_filt, 9e-16 N for F_inte_filt). Every logged row from 18.5 s to 23 s
+    (the push from 19.7 s). What the test can see (measured over those rows): the unfiltered
+    truth is 1.28 N RMS away, noise as far as its size, a gain 10 % off 0.047 N RMS (0.47 N
+    at the impact), each 10^6 times the bound or more; the margins are asserted below."""
     truth = true_forces_at_the_observer_rate
     s = truth["series"]
     ref = filtered_truth(truth)
