@@ -86,8 +86,8 @@ def force_control_metrics(series: dict) -> dict:
 
     Over state-3 (the interaction phase): push error (true push - commanded F_push_d) RMS,
     peak and mean [N]; tangential tracking error of E (x and z of p_WE - p_WD) RMS [m];
-    contact losses (runs of samples with true push < CONTACT_FORCE) and the detector's count. In free flight (hover,
-    flight phase 1): RMS of |p_WE - p_WD| [m].
+    contact losses (runs of samples with true push < CONTACT_FORCE) and the detector's count.
+    In free flight (hover, flight phase 1): RMS of |p_WE - p_WD| [m].
     """
     interaction = series["phase"] == INTERACTION
     hover = series["flight_phase"] == PHASE_NAMES.index("hover")
