@@ -13,10 +13,13 @@ REFERENCE = "hover_baseline"
 
 THESIS = "thesis"
 
-CLAIRVOYANT = "aero_model"
-"""The clairvoyant reference: this method given the plant's exact model and noise
-(``believed_model(scenario, exact=True)``); what the best method could do with no model
-mismatch. Never ranked, never the headline."""
+CLAIRVOYANT = "clairvoyant"
+"""The exact-model reference (its key in compare.json, its column in the reports): per run,
+every method of the benchmark replayed again with the plant's exact model and noise
+(``believed_model(scenario, exact=True)``), and the one with the lowest state-3 total error
+on that run. Chosen with the truth, run by run: an oracle choice, so its mean over seeds is
+at or below every single exact-model method's (a lower reference, not a method anyone could
+run). Never ranked, never the headline."""
 
 TARGET_SCENARIOS = ["gust_45", "wind_shift", "wind_ramp", "turbulence_moderate"]
 """The scenarios of the estimator-model targets (docs/methods.md)."""

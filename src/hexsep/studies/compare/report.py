@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from hexsep.studies.compare.definitions import (
+    CLAIRVOYANT,
     EQUAL_TOLERANCE,
     FOLDED,
     IDENTIFIED,
@@ -99,9 +100,12 @@ def _targets(result: dict) -> list[str]:
     runs = [r.get("wall_time", 0.0) for r in result["records"] if r.get("status") == "done"]
     if runs:
         replay = sum(r.get("replay_time", 0.0) for r in result["records"])
+        exact = sum((r.get(CLAIRVOYANT) or {}).get("replay_time", 0.0)
+                    for r in result["records"])
         load_text += (f"; the {len(runs)} runs took {min(runs):.0f} to {max(runs):.0f} s each "
                       f"(mean {sum(runs) / len(runs):.0f} s) in the workers, the replays of "
-                      f"every method {replay:.0f} s in all")
+                      f"every method {replay:.0f} s in all, of which {exact:.0f} s the "
+                      "exact-model replays of the clairvoyant")
     if full:
         verdict = "**met**" if wall < TIME_TARGET else f"**not met** by {wall - TIME_TARGET:.0f} s"
         out.append(f"- 5 seeds over the default set in under 15 min on 2 cores: {verdict} "
@@ -115,6 +119,13 @@ def _targets(result: dict) -> list[str]:
 
 def _mean(entry) -> float | None:
     return None if not entry else entry.get("mean")
+
+
+def _chosen(e: dict) -> str:
+    """Which method the clairvoyant was in how many of a scenario's runs."""
+    chosen = e.get(CLAIRVOYANT, {}).get("chosen") or {}
+    runs = sum(chosen.values())
+    return ", ".join(f"`{m}` in {k} of {runs}" for m, k in chosen.items()) or "none"
 
 
 def _best(e: dict, key: str = "separation") -> tuple[str | None, float | None]:
@@ -169,14 +180,17 @@ def _model_targets(result: dict) -> list[str]:
                 out.append(f"  - along the wall normal (body y): best `{mb}` {vb:.3f} N = "
                            f"{r:.0%} of hover_baseline's {by:.3f} N (target <= 35 %): {v2}.")
         ident = e["methods"].get(IDENTIFIED)
-        cl = _mean(e.get("clairvoyant", {}).get("separation"))
-        if ident and cl:
+        cl = e.get(CLAIRVOYANT, {}).get("separation") or {}
+        if ident and _mean(cl) and ident["separation"].get("n") == cl.get("n"):
             iv = _mean(ident["separation"])
-            r = iv / cl
+            r = iv / _mean(cl)
             v3 = "**met**" if r <= 1.5 else f"**missed** by {r - 1.5:.2f}x"
-            out.append(f"  - `{IDENTIFIED}` {iv:.3f} N against the clairvoyant "
-                       f"(`{e['clairvoyant']['method']}` with the plant's exact model) "
-                       f"{cl:.3f} N: {r:.2f}x (target <= 1.5x): {v3}.")
+            out.append(f"  - `{IDENTIFIED}` {iv:.3f} N against the clairvoyant {_mean(cl):.3f} N "
+                       f"(per run the best method by total error with the plant's exact "
+                       f"model: {_chosen(e)}): {r:.2f}x (target <= 1.5x): {v3}.")
+        elif ident and _mean(cl):
+            out.append(f"  - `{IDENTIFIED}` against the clairvoyant: not evaluated (results on "
+                       f"{ident['separation'].get('n')} and {cl.get('n')} runs).")
     best_total = {}
     for n, e in sc.items():
         if REFERENCE not in e["methods"]:
@@ -221,6 +235,25 @@ def _budget_table(result: dict) -> list[str]:
     return [*out, ""]
 
 
+def _clairvoyant_table(result: dict) -> list[str]:
+    """Every method's total error with the plant's exact model, the clairvoyant beside them
+    (the lowest per run) and which method it was."""
+    methods = result["methods"]
+    out = ["## The clairvoyant: total error with the plant's exact model [N]", "",
+           "Every method replayed again on each run with the plant's exact model and noise "
+           "(`believed_model(scenario, exact=True)`); *clairvoyant* the mean over seeds of each "
+           "run's lowest of them, *chosen* which method that was in how many runs. A method "
+           "that reads no model gives here what it gives with the believed one.", "",
+           "| scenario | clairvoyant | chosen | " + " | ".join(methods) + " |",
+           "|---|---|---|" + "---|" * len(methods)]
+    for name, e in result["scenarios"].items():
+        cl = e.get(CLAIRVOYANT, {})
+        exact = cl.get("methods") or {}
+        out.append(f"| {name} | {_ci(cl.get('total'))} | {_chosen(e)} | " + " | ".join(
+            _ci(exact.get(m, {}).get("total")) for m in methods) + " |")
+    return [*out, ""]
+
+
 def render(result: dict) -> str:
     """The report's Markdown text."""
     methods = result["methods"]
@@ -240,9 +273,13 @@ def render(result: dict) -> str:
     ]
     lines += ["Every method believes the scenario's estimator section (by default a stated "
               "mismatch against the plant, docs/methods.md), never the plant's parameters. "
-              "*clairvoyant*: the best method given the plant's exact model and noise, a "
-              "reference beside the results, never ranked. Seed index 0 is each scenario as "
-              "written; the others draw its uncertain parts (`hexsep.studies.uncertain`).", ""]
+              "*clairvoyant*: per run, every method replayed again with the plant's exact "
+              "model and noise, and the one with the lowest total error on that run (chosen "
+              "with the truth, run by run: an oracle choice, so its mean is at or below every "
+              "single exact-model method's); a reference beside the results, never ranked "
+              "(each method's exact-model figures: the clairvoyant's table). Seed index 0 is "
+              "each scenario as written; the others draw its uncertain parts "
+              "(`hexsep.studies.uncertain`).", ""]
     folded = ", ".join(f"`{k}` (into `{v}`)" for k, v in FOLDED.items())
     lines += ["## Ranking", "",
               "Mean over the scenarios of each method's seed-mean total error; *default-"
@@ -288,9 +325,10 @@ def render(result: dict) -> str:
                   "| scenario | clairvoyant | " + " | ".join(methods) + " |",
                   "|---|---|" + "---|" * len(methods)]
         for name, e in result["scenarios"].items():
-            cl = e.get("clairvoyant", {}).get(key)
+            cl = e.get(CLAIRVOYANT, {}).get(key)
             lines.append(f"| {name} | {_ci(cl)} | " + " | ".join(
                 _ci(e["methods"][m].get(key)) for m in methods) + " |")
+    lines += ["", *_clairvoyant_table(result)]
     lines += ["", *_budget_table(result)]
     lines += ["", "## Cost per sample", "",
               "Mean wall time of one `separator_step` (phase logic + the method's update, "

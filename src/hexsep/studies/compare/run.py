@@ -48,9 +48,9 @@ from hexsep.studies.compare.definitions import (
 )
 from hexsep.studies.stats import mean_interval
 
-__all__ = ["DEFAULT_SCENARIOS", "aggregate", "collect", "describe_case", "family",
-           "mean_interval", "ranking", "rebuild_report", "replay_errors", "run_case",
-           "run_compare", "write_estimates", "write_outputs"]
+__all__ = ["DEFAULT_SCENARIOS", "aggregate", "best_by_total", "clairvoyant_entry", "collect",
+           "describe_case", "family", "mean_interval", "ranking", "rebuild_report",
+           "replay_errors", "run_case", "run_compare", "write_estimates", "write_outputs"]
 
 CHECK_COLUMN = "F_inte_filt_x [N]"  # a log without it predates the oracle: rerun the run
 
@@ -105,8 +105,9 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
     (the earlier method its output equals within SAME_TOLERANCE, and why),
     ``identification`` (its status, for a method that identifies), ``cost_per_sample`` [s],
     ``bad_samples``, ``failure``; or ``error``. Also ``raw`` and ``observer`` totals, and
-    ``clairvoyant``: the CLAIRVOYANT method given the plant's exact model and noise (a
-    reference for what model mismatch costs, never a ranked method).
+    ``clairvoyant`` (:func:`clairvoyant_entry`): every method of ``methods`` replayed again
+    with the plant's exact model and noise, each one's figures, and the best of them on this
+    run by total error (a reference for what model mismatch costs, never a ranked method).
     With ``estimates`` (a path), also writes every replayed method's F_inte_hat there
     (:func:`write_estimates`).
     """
@@ -143,17 +144,13 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
                    for k in ("total", "lag", "observer", "separation")},
                 "cross": b["cross"], "residual": b["residual"]}
 
-    clairvoyant = replay_methods(series, [CLAIRVOYANT], seed=scenario.seed, config=config,
-                                 model=believed_model(scenario, exact=True),
-                                 p_BE=scenario.hexarotor.p_BE)[CLAIRVOYANT]
-    if clairvoyant.replay is not None:
-        errors = method_errors(series, clairvoyant.replay.F_inte_hat)
-        out["clairvoyant"] = {"method": CLAIRVOYANT, "total": errors["total"],
-                              "separation": errors.get("separation", {}).get("total"),
-                              "separation_y": errors.get("separation", {}).get("y"),
-                              "budget": budget_of(clairvoyant.replay.F_inte_hat)}
-    else:
-        out["clairvoyant"] = {"method": CLAIRVOYANT, "error": clairvoyant.error}
+    start = time.perf_counter()
+    exact_model = believed_model(scenario, exact=True)
+    exact = runs if exact_model == model else replay_methods(
+        series, methods, seed=scenario.seed, config=config, model=exact_model,
+        p_BE=scenario.hexarotor.p_BE)
+    out[CLAIRVOYANT] = clairvoyant_entry(series, exact, methods, budget_of)
+    out[CLAIRVOYANT]["replay_time"] = time.perf_counter() - start
     ok = {m: run.replay for m, run in runs.items() if run.replay is not None}
     order = [REFERENCE, *[m for m in methods if m != REFERENCE]]
     same = same_outputs(ok, interaction, order=order)
@@ -183,6 +180,45 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
             "failure": run.replay.state.failure,
         }
     return out
+
+
+def best_by_total(figures: dict[str, dict], order: list[str]) -> str | None:
+    """The method of ``order`` with the lowest finite ``total`` in ``figures`` (the first
+    of ``order`` on a tie); None if none has one."""
+    rows = [(figures[m]["total"], i, m) for i, m in enumerate(order)
+            if m in figures and figures[m].get("total") is not None
+            and math.isfinite(figures[m]["total"])]
+    return min(rows)[2] if rows else None
+
+
+def clairvoyant_entry(series: dict, exact: dict, methods: list[str],
+                      budget_of: Callable) -> dict:
+    """The clairvoyant reference of one run from ``exact`` ({method: MethodReplay}, every
+    method replayed with the plant's exact model and noise).
+
+    ``methods``: {method: its ``total``, ``separation``, ``separation_y`` [N], or ``error``};
+    ``method``: the one with the lowest total error on this run (:func:`best_by_total`, an
+    oracle choice: it is made with the truth), and its ``total``, ``separation``,
+    ``separation_y`` and ``budget``; ``error`` if no method gave an estimate.
+    """
+    from hexsep.separation.replay import method_errors
+
+    figures = {}
+    for m in methods:
+        run = exact.get(m)
+        if run is None or run.replay is None:
+            figures[m] = {"error": "not replayed" if run is None else run.error}
+            continue
+        errors = method_errors(series, run.replay.F_inte_hat)
+        figures[m] = {"total": errors["total"],
+                      "separation": errors.get("separation", {}).get("total"),
+                      "separation_y": errors.get("separation", {}).get("y")}
+    best = best_by_total(figures, methods)
+    if best is None:
+        return {"method": None, "methods": figures,
+                "error": "no method gave an estimate with the exact model"}
+    return {"method": best, **figures[best], "budget": budget_of(exact[best].replay.F_inte_hat),
+            "methods": figures}
 
 
 def run_case(key: str, out_root: str, *, name: str, seed: int, seed_index: int,
@@ -253,11 +289,16 @@ def aggregate(records: list[dict], methods: list[str]) -> dict:
                 "cost_per_sample": mean_interval([v.get("cost_per_sample") for v in values]),
                 "failures": sum(1 for v in values if v.get("failure") or "error" in v),
             }
-        cl = [r.get("clairvoyant") or {} for r in runs]
-        entry["clairvoyant"] = {
-            "method": next((c.get("method") for c in cl if c.get("method")), CLAIRVOYANT),
+        cl = [r.get(CLAIRVOYANT) or {} for r in runs]
+        chosen = [c["method"] for c in cl if c.get("method")]
+        entry[CLAIRVOYANT] = {
+            "chosen": {m: chosen.count(m) for m in dict.fromkeys(chosen)},
             **{k: mean_interval([c.get(k) for c in cl])
-               for k in ("total", "separation", "separation_y")}}
+               for k in ("total", "separation", "separation_y")},
+            "methods": {m: {k: mean_interval([(c.get("methods") or {}).get(m, {}).get(k)
+                                              for c in cl])
+                            for k in ("total", "separation", "separation_y")}
+                        for m in methods}}
         scenarios[name] = entry
     families: dict[str, dict] = {}
     for fam in dict.fromkeys(e["family"] for e in scenarios.values()):
