@@ -11,7 +11,14 @@ import pytest
 
 from hexsep.cli import main
 from hexsep.errors import ConfigError
-from hexsep.studies.compare.run import aggregate, family, ranking, run_compare
+from hexsep.studies.compare.run import (
+    aggregate,
+    best_by_total,
+    family,
+    ranking,
+    replay_errors,
+    run_compare,
+)
 from hexsep.studies.stats import mean_interval
 
 SHORT = ("{separation: {calibration_duration: 3.0}}",)
@@ -125,6 +132,119 @@ def test_a_second_compare_reuses_the_runs(compared):
     for name in ("wind_45", "no_disturbance"):
         assert (again["scenarios"][name]["methods"]["wrench6"]["total"]
                 == first["scenarios"][name]["methods"]["wrench6"]["total"])
+
+
+def test_the_clairvoyant_is_each_runs_best_method_with_the_exact_model(compared):
+    """Per run: every method's exact-model figures are stored, the clairvoyant is the lowest
+    total of them (no worse than any) and is that method's figures; the scenario's entry is
+    the mean of the runs' and counts which method each run chose."""
+    _, result = compared
+    for name in ("wind_45", "no_disturbance"):
+        runs = [r for r in result["records"] if r["name"] == name]
+        for r in runs:
+            cl = r["clairvoyant"]
+            assert set(cl["methods"]) == set(METHODS)
+            totals = {m: v["total"] for m, v in cl["methods"].items()}
+            assert all(cl["total"] <= t for t in totals.values())
+            assert cl["total"] == min(totals.values()) == totals[cl["method"]]
+            for k in ("separation", "separation_y"):
+                assert cl[k] == cl["methods"][cl["method"]][k]
+            assert cl["budget"]["total"]["total"] == pytest.approx(cl["total"], rel=1e-9)
+            assert cl["replay_time"] > 0
+        entry = result["scenarios"][name]["clairvoyant"]
+        assert entry["total"]["mean"] == pytest.approx(
+            np.mean([r["clairvoyant"]["total"] for r in runs]), rel=1e-12)
+        assert sum(entry["chosen"].values()) == len(runs)
+        for m in METHODS:
+            assert entry["methods"][m]["total"]["mean"] == pytest.approx(
+                np.mean([r["clairvoyant"]["methods"][m]["total"] for r in runs]), rel=1e-12)
+
+
+def test_best_by_total_by_hand():
+    figures = {"a": {"total": 0.3}, "b": {"total": 0.2}, "c": {"error": "fit failed"},
+               "d": {"total": float("nan")}, "e": {"total": 0.2}}
+    assert best_by_total(figures, ["a", "b", "c", "d", "e"]) == "b"
+    assert best_by_total(figures, ["e", "b"]) == "e"  # a tie: the first in order
+    assert best_by_total(figures, ["c", "d"]) is None
+
+
+EXACT_METHODS = ["hover_baseline", "lever_arm", "aero_model", "centred", "windowed"]
+
+
+@pytest.fixture(scope="module")
+def exact_replayed(compared, tmp_path_factory):
+    """The wind_45 seed-0 run of the comparison replayed with two methods that read the
+    model (lever_arm: the tool tip and the centre of pressure; aero_model: the whole power
+    and drag model), the baseline, and two that fit alike (centred, windowed); with the
+    estimates written."""
+    out, _ = compared
+    run = out / "runs" / "s0" / "wind_45"
+    estimates = tmp_path_factory.mktemp("exact") / "estimates.csv"
+    return run, replay_errors(run, EXACT_METHODS, estimates=estimates), estimates
+
+
+def test_the_clairvoyant_is_given_the_plants_model_not_the_believed_one(exact_replayed):
+    """aero_model with the believed model reads the telemetry with per-rotor power offsets of
+    0 against the plant's few watts and finds a wind of metres per second that is not there:
+    with the exact model its error is a fraction of that. lever_arm's exact-model figures are
+    those of lever_arm believing the plant's centre of pressure (its only model input besides
+    the tool tip), built here without ``believed_model(..., exact=True)``."""
+    from hexsep.results import read_series
+    from hexsep.scenario import LoadScenario, believed_model
+    from hexsep.separation.phases import phase_config
+    from hexsep.separation.replay import method_errors, replay
+
+    run, got, _ = exact_replayed
+    believed, exact = got["methods"], got["clairvoyant"]["methods"]
+    assert believed["aero_model"]["total"] > 1.0
+    assert exact["aero_model"]["total"] < 0.5 * believed["aero_model"]["total"]
+    s = LoadScenario(filename=run / "scenario.yaml")
+    model = believed_model(s)
+    assert model.p_BCp != list(s.aero.p_BCp)  # the default mismatch: 3 cm
+    model.p_BCp = [float(v) for v in s.aero.p_BCp]
+    series = read_series(run / "timeseries.csv")
+    by_hand = method_errors(series, replay(series, "lever_arm", seed=s.seed,
+                                           config=phase_config(s), model=model).F_inte_hat)
+    assert exact["lever_arm"]["total"] == pytest.approx(by_hand["total"], rel=1e-12)
+    assert believed["lever_arm"]["total"] != pytest.approx(by_hand["total"], rel=1e-9)
+    # methods that read no model give the same with either
+    assert exact["hover_baseline"] == {k: believed["hover_baseline"][k]
+                                       for k in ("total", "separation", "separation_y")}
+
+
+def test_the_clairvoyant_is_no_worse_than_any_exact_model_method(exact_replayed):
+    """By construction from the stored figures; and aero_model with the exact model differs
+    from its believed-model run where the mismatch matters (its wind). Not a bound on the
+    believed-model runs: a believed centre of pressure 3 cm off can land closer by chance."""
+    _, got, _ = exact_replayed
+    cl = got["clairvoyant"]
+    assert cl["total"] == min(v["total"] for v in cl["methods"].values())
+    assert cl["total"] == cl["methods"][cl["method"]]["total"]
+    mismatch = cl["methods"]["aero_model"]["total"] - got["methods"]["aero_model"]["total"]
+    assert mismatch < -1.0
+
+
+def test_equal_outputs_are_marked_as_the_estimates_show(exact_replayed):
+    """same_as on a closed-loop run against the written estimates: a method is marked as the
+    first earlier one whose state-3 estimate is within 1e-9 N of its own on every sample, and
+    only then."""
+    run, got, path = exact_replayed
+    stored = read_columns(path)
+    state3 = read_columns(run / "timeseries.csv")["phase [-]"] == 2
+
+    def estimate(m):
+        return np.column_stack([stored[f"{m} F_inte_hat_{a} [N]"] for a in "xyz"])[state3]
+
+    marked = 0
+    for i, m in enumerate(EXACT_METHODS):
+        equal = [ref for ref in EXACT_METHODS[:i]
+                 if np.max(np.abs(estimate(m) - estimate(ref))) <= 1e-9]
+        same = got["methods"][m]["same_as"]
+        assert (same or {}).get("same_as") == (equal[0] if equal else None), m
+        marked += bool(equal)
+    assert marked == 1  # windowed: centred's fit, the same estimate sample by sample
+    assert got["methods"]["windowed"]["same_as"]["why"] == (
+        "the same fit, the same estimate sample by sample")
 
 
 def test_mean_interval_and_families_by_hand():
