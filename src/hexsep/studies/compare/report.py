@@ -104,8 +104,9 @@ def _targets(result: dict) -> list[str]:
                     for r in result["records"])
         load_text += (f"; the {len(runs)} runs took {min(runs):.0f} to {max(runs):.0f} s each "
                       f"(mean {sum(runs) / len(runs):.0f} s) in the workers, the replays of "
-                      f"every method {replay:.0f} s in all, of which {exact:.0f} s the "
-                      "exact-model replays of the clairvoyant")
+                      f"every method {replay:.0f} s in all"
+                      + (f", of which {exact:.0f} s the exact-model replays of the clairvoyant"
+                         if exact else ""))
     if full:
         verdict = "**met**" if wall < TIME_TARGET else f"**not met** by {wall - TIME_TARGET:.0f} s"
         out.append(f"- 5 seeds over the default set in under 15 min on 2 cores: {verdict} "
@@ -123,9 +124,13 @@ def _mean(entry) -> float | None:
 
 def _chosen(e: dict) -> str:
     """Which method the clairvoyant was in how many of a scenario's runs."""
-    chosen = e.get(CLAIRVOYANT, {}).get("chosen") or {}
+    cl = e.get(CLAIRVOYANT, {})
+    chosen = cl.get("chosen") or {}
     runs = sum(chosen.values())
-    return ", ".join(f"`{m}` in {k} of {runs}" for m, k in chosen.items()) or "none"
+    text = ", ".join(f"`{m}` in {k} of {runs}" for m, k in chosen.items()) or "none"
+    if not cl.get("every_method", True):
+        text += " (these records replayed only that method with the exact model)"
+    return text
 
 
 def _best(e: dict, key: str = "separation") -> tuple[str | None, float | None]:
@@ -202,8 +207,9 @@ def _model_targets(result: dict) -> list[str]:
         worse = [k for k, hb in best_total.items()
                  if hb is not None and _mean(sc[k]["methods"][m]["total"]) is not None
                  and _mean(sc[k]["methods"][m]["total"]) > hb + EQUAL_TOLERANCE]
+        verdict = "**met**" if not worse else "**missed** in " + ", ".join(worse)
         out.append(f"- `{m}` (best on {n}): total at most hover_baseline's in every scenario "
-                   f"of the run: {'**met**' if not worse else '**missed** in ' + ', '.join(worse)}.")
+                   f"of the run: {verdict}.")
     out.append("")
     return out
 

@@ -293,6 +293,9 @@ def aggregate(records: list[dict], methods: list[str]) -> dict:
         chosen = [c["method"] for c in cl if c.get("method")]
         entry[CLAIRVOYANT] = {
             "chosen": {m: chosen.count(m) for m in dict.fromkeys(chosen)},
+            # every run replayed every method with the exact model (records written before
+            # that hold one method's exact replay only)
+            "every_method": all(set(methods) <= set(c.get("methods") or {}) for c in cl),
             **{k: mean_interval([c.get(k) for c in cl])
                for k in ("total", "separation", "separation_y")},
             "methods": {m: {k: mean_interval([(c.get("methods") or {}).get(m, {}).get(k)
