@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
@@ -14,7 +15,11 @@ from hexsep.outputs import (
     check_new_path,
     check_output_dir,
     check_output_file,
+    claim_dir,
+    describe_os_error,
     output_lock,
+    staged_dir,
+    staged_entry,
 )
 
 
@@ -65,19 +70,12 @@ def _simulate(args) -> int:
 
 
 def _write_bag_staged(series: dict, bag: Path) -> Path:
-    """The run as a bag at ``bag``: written beside it, renamed in at the end (none on failure)."""
-    import shutil
-
+    """The run as a bag at ``bag``: written under its own name in a temporary folder beside
+    it (so its data file is ``<bag>.db3``), renamed in at the end (none on failure)."""
     from hexsep.logs import write_run_bag
 
-    tmp = bag.parent / f".{bag.name}.tmp-{os.getpid()}"
-    bag.parent.mkdir(parents=True, exist_ok=True)
-    try:
+    with output_lock(bag), staged_entry(bag) as tmp:
         write_run_bag(series, tmp)
-        os.rename(tmp, bag)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return bag
 
 
@@ -177,6 +175,7 @@ def _sweep(args) -> int:
     _claim_folder(args.out)
     try:
         with output_lock(args.out), tqdm(total=len(names), unit="run", disable=args.quiet) as bar:
+            claim_dir(args.out)
             def finished(record):
                 bar.write(describe(record))
                 bar.update()
@@ -191,7 +190,14 @@ def _sweep(args) -> int:
     bad = [r for r in records if r["status"] in ("failed", "diverged")]
     print(f"wrote {args.out / 'REPORT.md'}; {len(records) - len(bad)} of {len(records)} "
           f"scenarios finished")
+    _report_failures([(r["name"], r["status"], r.get("error", "")) for r in bad])
     return 1 if bad else 0
+
+
+def _report_failures(failed: list[tuple[str, str, str]]) -> None:
+    """One line per run that did not finish (which, and why) on stderr."""
+    for name, status, error in failed:
+        print(f"{name}: {status}: {' '.join(str(error).split())[:300]}", file=sys.stderr)
 
 
 def _claim_folder(out: Path) -> None:
@@ -321,16 +327,22 @@ def _bench(args) -> int:
     from hexsep.studies.bench.report import render
     from hexsep.studies.bench.run import run_bench
 
-    # Refuse a bad scenario or baseline before timing anything (a ConfigError: exit 2).
+    from hexsep.studies.bench.run import MAX_FIT_REPEATS
+
+    # Refuse a bad scenario, option, output or baseline before timing anything (exit 2).
+    if not 1 <= args.fit_repeats <= MAX_FIT_REPEATS:
+        raise ConfigError(f"--fit-repeats {args.fit_repeats}: allowed: 1 to {MAX_FIT_REPEATS}")
     LoadScenario(args.scenario, overrides=list(args.set))
     if args.baseline is not None:
         from hexsep.studies.bench.versions import check_baseline
 
         check_baseline(args.baseline)
-    figures = run_bench(args.out, quick=args.quick, scenario=args.scenario,
-                        fit_repeats=args.fit_repeats, overrides=tuple(args.set),
-                        sweep=not args.no_sweep, compare=not args.no_compare,
-                        baseline=args.baseline)
+    check_output_file(args.out, "--out")
+    with output_lock(args.out):
+        figures = run_bench(args.out, quick=args.quick, scenario=args.scenario,
+                            fit_repeats=args.fit_repeats, overrides=tuple(args.set),
+                            sweep=not args.no_sweep, compare=not args.no_compare,
+                            baseline=args.baseline)
     print(render(figures))
     print(f"wrote {args.out}")
     return 0
@@ -399,6 +411,8 @@ def _compare_closed_loop(args) -> int:
         Path("results") / "force_compare")
     _claim_folder(out)
     with output_lock(out), tqdm(unit="run", disable=args.quiet) as bar:
+        claim_dir(out)
+
         def finished(record):
             bar.write(describe(record))
             bar.update()
@@ -411,9 +425,9 @@ def _compare_closed_loop(args) -> int:
         print(f"{t['scenario']}: best separated {t['best_separated']} {t['best']:.3f} N, "
               f"truth {t['truth']:.3f} N, raw {t['raw']:.3f} N: "
               f"{'met' if t['met'] else 'not met'}")
-    if result["missing"]:
-        print(f"not yet available: {', '.join(result['missing'])}")
     print(f"wrote {out / 'REPORT.md'} and force_compare.json")
+    _report_failures([(f"{f['scenario']}/{f['variant']}/seed {f['seed']}", f["status"],
+                       f["error"] or "no force-control figures") for f in result["failures"]])
     return 1 if result["failures"] else 0
 
 
@@ -437,6 +451,8 @@ def _compare(args) -> int:
     scenarios = args.scenarios or DEFAULT_SCENARIOS
     _claim_folder(args.out)
     with output_lock(args.out), tqdm(unit="run", disable=args.quiet) as bar:
+        claim_dir(args.out)
+
         def finished(record):
             bar.write(describe_case(record))
             bar.update()
@@ -447,6 +463,7 @@ def _compare(args) -> int:
     bad = [r for r in result["records"] if r["status"] not in ("done", "skipped")]
     print(f"wrote {args.out / 'REPORT.md'} and compare.json; {len(result['records']) - len(bad)}"
           f" of {len(result['records'])} runs finished in {result['wall_time']:.0f} s")
+    _report_failures([(r["key"], r["status"], r.get("error", "")) for r in bad])
     return 1 if bad else 0
 
 
@@ -477,7 +494,24 @@ def _experiments(args) -> int:
     from hexsep.studies.experiments.report import findings
     from hexsep.studies.experiments.run import run_experiments, write_outputs
 
-    with tqdm(unit="run", disable=args.quiet) as bar:
+    from hexsep.studies.experiments.run import check_options
+
+    check_options(seeds=args.seeds, methods=args.methods, jobs=args.jobs,
+                  duration=args.duration)
+    report = args.report
+    if report is not None and os.path.abspath(report) == os.path.abspath(args.out):
+        report = None  # REPORT.md and experiments.json are written into --out anyway
+    check_output_dir(args.out, "--out")
+    if report is not None:
+        check_new_path_apart(report, "--report", "--out", args.out)
+        check_output_dir(report, "--report")
+    with contextlib.ExitStack() as held:
+        held.enter_context(output_lock(args.out))
+        if report is not None:
+            held.enter_context(output_lock(report))
+        bar = held.enter_context(tqdm(unit="run", disable=args.quiet))
+        claim_dir(args.out)
+
         def finished(record):
             bar.write(describe_case(record))
             bar.update()
@@ -485,14 +519,24 @@ def _experiments(args) -> int:
         result = run_experiments(args.out, seeds=args.seeds, methods=args.methods,
                                  jobs=args.jobs, effects=not args.no_effects,
                                  duration=args.duration, force=args.force, on_record=finished)
-    if args.report:
-        args.report.mkdir(parents=True, exist_ok=True)
-        shutil.copy(args.out / "experiments.json", args.report / "experiments.json")
-        write_outputs(args.report, json.loads((args.out / "experiments.json").read_text()))
+        if report is not None:
+            with staged_dir(report) as tmp:
+                shutil.copy(args.out / "experiments.json", tmp / "experiments.json")
+                write_outputs(tmp, json.loads((args.out / "experiments.json").read_text()))
     for f in findings(result):
         print(f"{f['name']}: {f['verdict']} ({f['numbers']})")
-    print(f"wrote {(args.report or args.out) / 'REPORT.md'}")
-    return 0
+    print(f"wrote {(report or args.out) / 'REPORT.md'}")
+    failed = result.get("failed") or []
+    _report_failures([(r["key"], r["status"], r.get("error", "")) for r in failed])
+    return 1 if failed else 0
+
+
+def check_new_path_apart(path: Path, what: str, other_name: str, other: Path) -> None:
+    """ConfigError when ``path`` lies inside ``other`` or holds it."""
+    a, b = Path(os.path.abspath(path)), Path(os.path.abspath(other))
+    if a in b.parents or b in a.parents:
+        raise ConfigError(f"{what} {path}: inside or around {other_name} {other}; choose a "
+                          f"folder apart from it (or {other_name} itself)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -527,6 +571,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
+    except OSError as e:  # a full disk, a name too long, a permission error: one line
+        print(f"error: {describe_os_error(e)}", file=sys.stderr)
+        code = 1
     except KeyboardInterrupt as e:  # Ctrl-C outside the simulation loop or the sweep
         print(str(e) or "interrupted", file=sys.stderr)
         code = 130

@@ -8,6 +8,11 @@ end: the old ``summary.json`` (the mark of a finished result) is removed first, 
 old result listed are moved out, the new files moved in, ``summary.json`` last. Files hexsep
 did not write are never touched. :func:`output_lock` keeps a second writer off a folder.
 
+A folder is hexsep's only by the marker :data:`MARKER` hexsep writes into every folder it
+makes, or (an older hexsep's folder) by a summary or study file with hexsep's own keys: a
+``"files"`` list alone is not enough. The names of locks and temporary folders
+(:func:`side_name`) never push a valid name over the file system's limit.
+
 Drake-free: the log tools use it too.
 """
 
@@ -28,8 +33,22 @@ MARKER = ".hexsep"
 
 SUMMARY = "summary.json"
 
-STUDY_FILES = ("sweep.json", "compare.json", "force_compare.json")
-"""What a study (sweep, compare) writes at the top of its folder."""
+STUDY_FILES = {"compare.json": ("records", "methods", "ranking"),
+               "force_compare.json": ("rows", "failures", "targets", "runs"),
+               "experiments.json": ("experiments", "effects", "seeds")}
+"""What a study writes at the top of its folder, and the keys its content always has."""
+
+SWEEP_FILE = "sweep.json"
+"""The sweep's list of records, each with these keys."""
+SWEEP_KEYS = ("name", "status", "out_dir")
+
+SUMMARY_KEYS = (("scenario", "scenario_hash", "simulated_time", "separation_phases", "files"),
+                ("log", "format", "phases", "signals", "methods", "options", "files"))
+"""The keys of a run's summary (``hexsep simulate``) and of a log's (``hexsep separate``):
+a summary.json with one of these sets whole is hexsep's."""
+
+DEFAULT_NAME_MAX = 255
+"""[characters] the longest file name, when the file system does not say."""
 
 
 def _resolved(path: Path) -> Path:
@@ -43,7 +62,43 @@ def _existing_ancestor(path: Path) -> Path:
     return path
 
 
+def name_max(folder: Path) -> int:
+    """The longest file name [characters] the file system of ``folder`` takes."""
+    try:
+        return int(os.pathconf(_existing_ancestor(folder), "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return DEFAULT_NAME_MAX
+
+
+def side_name(target: Path, suffix: str) -> str:
+    """The name of a hidden entry beside ``target`` (``.<name><suffix>``: a lock, a temporary
+    folder's prefix), shortened with a hash of the full name when it would not fit the file
+    system (``extra`` characters are kept free for mkdtemp's random tail)."""
+    import hashlib
+
+    target = _resolved(target)
+    extra = 8 if suffix.endswith("-") else 0  # mkdtemp's random characters
+    name = f".{target.name}{suffix}"
+    limit = name_max(target.parent)
+    if len(name.encode()) + extra <= limit:
+        return name
+    digest = hashlib.sha256(target.name.encode()).hexdigest()[:10]
+    keep = limit - extra - len(suffix) - len(digest) - 2
+    head = target.name.encode()[:max(keep, 1)].decode(errors="ignore")
+    return f".{head}~{digest}{suffix}"
+
+
+def _check_names(path: Path, what: str) -> None:
+    limit = name_max(Path(path).parent)
+    for part in _resolved(path).parts:
+        if len(part.encode()) > limit:
+            raise ConfigError(f"{what} {path}: the name {part[:40]}... has {len(part.encode())} "
+                              f"characters, more than the {limit} the file system allows; "
+                              "choose a shorter name")
+
+
 def _check_writable(path: Path, what: str) -> None:
+    _check_names(path, what)
     ancestor = _existing_ancestor(path)
     if not ancestor.is_dir():
         raise ConfigError(f"{what} {path}: {ancestor} is a file, not a folder; choose a path "
@@ -72,16 +127,34 @@ def _ours(entry: Path) -> bool:
     return MARKER in names or (SUMMARY in names and _summary_ok(entry / SUMMARY))
 
 
-def _summary_ok(path: Path) -> bool:
+def _json(path: Path):
     try:
-        summary = json.loads(path.read_text())
+        return json.loads(Path(path).read_text())
     except (OSError, ValueError):
-        return False
-    return isinstance(summary, dict) and isinstance(summary.get("files"), list)
+        return None
+
+
+def _summary_ok(path: Path) -> bool:
+    """A summary.json hexsep wrote: one of :data:`SUMMARY_KEYS` whole, a ``files`` list."""
+    summary = _json(path)
+    return (isinstance(summary, dict) and isinstance(summary.get("files"), list)
+            and any(all(k in summary for k in keys) for keys in SUMMARY_KEYS))
+
+
+def _study_ok(path: Path) -> bool:
+    """A study file hexsep wrote (:data:`STUDY_FILES`, :data:`SWEEP_FILE`)."""
+    content = _json(path)
+    if path.name == SWEEP_FILE:
+        return (isinstance(content, list) and all(
+            isinstance(r, dict) and all(k in r for k in SWEEP_KEYS) for r in content))
+    keys = STUDY_FILES.get(path.name, ())
+    return isinstance(content, dict) and bool(keys) and all(k in content for k in keys)
 
 
 def is_hexsep_folder(path: Path) -> bool:
-    """An empty folder, or one hexsep marked, or one holding a hexsep summary (older hexsep)."""
+    """An empty folder, or one hexsep marked, or (an older hexsep's, no marker yet) one holding
+    a summary or study file with hexsep's own keys; never one whose only claim is a
+    ``"files"`` list."""
     path = Path(path)
     try:
         entries = [p.name for p in path.iterdir()]
@@ -91,20 +164,26 @@ def is_hexsep_folder(path: Path) -> bool:
         return True
     if all(_ours(path / name) for name in entries):  # a study's run folders, its locks
         return True
-    for study in STUDY_FILES:  # a study folder of an older hexsep (no marker yet)
-        if study in entries:
-            try:
-                json.loads((path / study).read_text())
-            except (OSError, ValueError):
-                continue
+    for study in (*STUDY_FILES, SWEEP_FILE):
+        if study in entries and _study_ok(path / study):
             return True
-    if SUMMARY in entries:
-        try:
-            summary = json.loads((path / SUMMARY).read_text())
-        except (OSError, ValueError):
-            return False
-        return isinstance(summary, dict) and isinstance(summary.get("files"), list)
-    return False
+    return SUMMARY in entries and _summary_ok(path / SUMMARY)
+
+
+def claim_dir(path) -> Path:
+    """Makes the (checked) output folder ``path`` and marks it hexsep's (:data:`MARKER`)."""
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    marker = path / MARKER
+    if not marker.exists():
+        write_marker(marker)
+    return path
+
+
+def write_marker(marker: Path) -> None:
+    from hexsep import __version__
+
+    Path(marker).write_text(f"hexsep {__version__}\n")
 
 
 def check_output_dir(path, what: str, *, inputs=(), foreign_ok: bool = False) -> Path:
@@ -166,7 +245,7 @@ def output_lock(target):
 
     target = _resolved(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    lock = target.parent / f".{target.name}.lock"
+    lock = target.parent / side_name(target, ".lock")
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
@@ -208,7 +287,7 @@ def commit_dir(tmp: Path, out: Path) -> None:
         return
     old = _old_files(out)
     (out / SUMMARY).unlink(missing_ok=True)  # from here the folder is not a finished result
-    trash = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+    trash = Path(tempfile.mkdtemp(dir=out.parent, prefix=side_name(out, ".old-")))
     try:
         for name in old:
             source = out / name
@@ -220,11 +299,45 @@ def commit_dir(tmp: Path, out: Path) -> None:
         for source in entries:
             target = out / source.name
             if target.is_dir() and not target.is_symlink():
-                os.rename(target, trash / f"{source.name}.replaced")
+                replaced = trash / "replaced"
+                replaced.mkdir(exist_ok=True)
+                os.rename(target, replaced / source.name)
             os.replace(source, target)
     finally:
         shutil.rmtree(trash, ignore_errors=True)
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+CAUSES = {errno.ENOSPC: "the disk is full; free some space or write elsewhere",
+          errno.EDQUOT: "the disk quota is used up; free some space or write elsewhere",
+          errno.ENAMETOOLONG: "a name is longer than the file system allows; choose a "
+                              "shorter one",
+          errno.EACCES: "permission denied; choose a path you may write",
+          errno.EPERM: "not permitted; choose a path you may write",
+          errno.EROFS: "a read-only file system; choose a writable path"}
+
+
+def describe_os_error(error: OSError) -> str:
+    """One line naming the path and the cause of an I/O error (and that nothing earlier was
+    lost: every output is staged, see module)."""
+    path = error.filename if error.filename is not None else "an output"
+    cause = error.strerror or str(error) or type(error).__name__
+    name = errno.errorcode.get(error.errno or 0)
+    hint = CAUSES.get(error.errno or 0)
+    head = f"{path}: {cause}" + (f" ({name})" if name else "")
+    tail = f"; {hint}" if hint else ""
+    return f"{head}{tail}; nothing half-written was left and earlier results are as they were"
+
+
+@contextlib.contextmanager
+def naming_path(path):
+    """Gives an OSError raised in the block without a path (a writer's ENOSPC) ``path``."""
+    try:
+        yield
+    except OSError as e:
+        if e.filename is None:
+            raise OSError(e.errno, e.strerror or str(e), str(path)) from e
+        raise
 
 
 @contextlib.contextmanager
@@ -234,14 +347,31 @@ def staged_dir(out):
     earlier result whole."""
     out = _resolved(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=side_name(out, ".tmp-")))
     try:
-        (tmp / MARKER).touch()
-        yield tmp
-        commit_dir(tmp, out)
+        with naming_path(out):
+            write_marker(tmp / MARKER)
+            yield tmp
+            commit_dir(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+@contextlib.contextmanager
+def staged_entry(target):
+    """A path with ``target``'s own name inside a temporary folder beside it (so a bag's data
+    file takes its final name); renamed to ``target`` when the block ends normally, removed
+    when it raises. ``target`` must not exist."""
+    target = _resolved(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=side_name(target, ".tmp-")))
+    try:
+        with naming_path(target):
+            yield tmp / target.name
+            os.rename(tmp / target.name, target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def file_sizes(folder: Path, names) -> dict[str, int]:

@@ -372,6 +372,18 @@ def _check_vector(obj, name: str, prefix: str, unit: str) -> list[float]:
     return [float(v) for v in value]
 
 
+MAX_FAN_DISTANCE = 100.0
+"""[m] farthest a fan stands from the origin along any axis (where a run diverges)."""
+
+FAN_LIMITS = (
+    ("outlet_speed", "m/s", 20.0, "the jet model is a standing fan's, which blows a few m/s"),
+    ("diameter", "m", 2.0, "a standing fan is at most about 1 m across"),
+    ("virtual_origin", "m", 10.0, "a few diameters at most"),
+    ("turbulence_intensity", "-", 1.0, "rms at most the mean speed"),
+)
+"""(field, unit, largest value, why) of :class:`FanParams`."""
+
+
 def validate_fan(f: FanParams, *, wall_y: float, hover_point, prefix: str = "fan") -> None:
     """Raises ConfigError naming the first field of ``f`` out of range: sizes and speeds, a fan
     inside the wall, or one that the vehicle's hover point (where it is aimed) lies behind.
@@ -391,6 +403,15 @@ def validate_fan(f: FanParams, *, wall_y: float, hover_point, prefix: str = "fan
         value = getattr(f, name)
         if not (math.isfinite(value) and value >= 0):
             raise ConfigError(f"{prefix}.{name} must be >= 0 [{unit}], got {value}")
+    for name, unit, top, why in FAN_LIMITS:
+        value = getattr(f, name)
+        if value > top:
+            raise ConfigError(f"{prefix}.{name} {value:g} {unit}: allowed: at most {top:g} "
+                              f"{unit} ({why})")
+    if max(abs(v) for v in position) > MAX_FAN_DISTANCE:
+        raise ConfigError(f"{prefix}.position {f.position}: allowed: each coordinate within "
+                          f"+-{MAX_FAN_DISTANCE:g} m (the run counts as diverged beyond "
+                          f"{MAX_FAN_DISTANCE:g} m from the origin)")
     if not f.enabled:
         return
     edge = position[1] + 0.5 * f.diameter

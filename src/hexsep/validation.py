@@ -459,9 +459,83 @@ def check_bounds(s) -> None:
                           f"ground; allowed: (0, {MAX_HOVER_HEIGHT:g}] m")
 
 
+MAX_EVENTS = 2_000_000
+"""[-] most updates of one periodic block a run may need (end time / period): the 400 Hz
+controller needs 26 800 for the thesis's 67 s and 1.44 million for the longest run allowed."""
+
+MAX_CLICKS = 100_000
+"""[-] most set-point clicks of the experiment path of one kind (approach steps, slide
+targets, clicks while pushing); the experiments' paths have a few hundred."""
+
+
+def run_end(s) -> float:
+    """[s] the simulated end of ``s``: its duration, or the whole trajectory."""
+    from hexsep.physics.trajectory import phase_start_times
+
+    return s.duration if s.duration > 0 else float(phase_start_times(s.trajectory)[-1])
+
+
+def check_event_counts(s) -> None:
+    """Raises ConfigError for a rate or step that makes the run schedule more than
+    :data:`MAX_EVENTS` updates or :data:`MAX_CLICKS` clicks of one kind (before: a
+    ``trajectory.slide_step`` of 1e-9 m grew to GBs before running, a
+    ``force_control.period`` of 1e-7 s ran 0.1 simulated s a minute)."""
+    import math
+
+    end = run_end(s)
+    f, period = s.force_control, s.controller.period
+    if f.period < period - 1e-12:
+        raise ConfigError(f"force_control.period {f.period:g} s: the force loop moves the "
+                          f"controller's set point, at most once per controller.period; "
+                          f"allowed: >= {period:g} s")
+    periodic = [("force_control.period", f.period), ("controller.period", period),
+                ("fan.sample_period", s.fan.sample_period)]
+    for name, value in periodic:
+        if end / value > MAX_EVENTS:
+            raise ConfigError(f"{name} {value:g} s needs {end / value:.3g} updates over the "
+                              f"{end:g} s run, more than the {MAX_EVENTS:g} allowed; allowed: "
+                              f">= {end / MAX_EVENTS:.3g} s (or a shorter duration)")
+    t = s.trajectory
+    clicks = [
+        ("trajectory.gui_step", t.gui_step, "m",
+         (t.hover_gap + t.push_depth) / t.gui_step, "approach steps (hover_gap + push_depth "
+         "over it)", (t.hover_gap + t.push_depth) / MAX_CLICKS),
+        ("trajectory.slide_step", t.slide_step, "m", 4 * t.slide_amplitude / t.slide_step,
+         "slide targets (4 slide_amplitude over it)", 4 * t.slide_amplitude / MAX_CLICKS),
+        ("trajectory.gui_interval", t.gui_interval, "s", end / t.gui_interval,
+         "clicks over the run", end / MAX_CLICKS)]
+    for name, value, unit, count, what, smallest in clicks:
+        if math.ceil(count) > MAX_CLICKS:
+            raise ConfigError(f"{name} {value:g} {unit} makes {count:.3g} {what}, more than "
+                              f"the {MAX_CLICKS:g} allowed; allowed: >= {smallest:.3g} {unit}")
+
+
+def earliest_interaction(s) -> float:
+    """[s] the earliest time the separation's interaction phase (state 3) can start in ``s``:
+    the hover window's start (or the scheduled trigger) plus the calibration window. A lower
+    bound: with the contact trigger it starts at the contact, later."""
+    from hexsep.separation.phases import phase_config
+
+    c = phase_config(s)
+    start = max(c.hover_start, c.scheduled_time) if c.trigger == "scheduled" else c.hover_start
+    return start + c.calibration_samples * c.sample_period
+
+
+def check_reaches_interaction(s, what: str) -> None:
+    """Raises ConfigError when the run of ``s`` ends before its interaction phase can start
+    (a study's figures are all over the interaction: none would exist)."""
+    end, first = run_end(s), earliest_interaction(s)
+    if end <= first - s.separation.sample_period:
+        raise ConfigError(f"{what} {end:g} s ends before the interaction phase of {s.name} can "
+                          f"start (at the earliest {first:g} s: the hover window plus the "
+                          f"calibration); the study's figures are over the interaction; "
+                          f"allowed: > {first:g} s, or none (the whole trajectory)")
+
+
 def check_runnable(scenario) -> None:
     """Raises ConfigError for the first value of ``scenario`` that cannot run (see module)."""
     check_bounds(scenario)
+    check_event_counts(scenario)
     check_seed(scenario.seed)
     check_whole_steps(scenario.controller.period, scenario.plant.time_step)
     check_hover_feasible(scenario.hexarotor)

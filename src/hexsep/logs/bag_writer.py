@@ -19,6 +19,9 @@ topic                          type                            content
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import sqlite3
 from pathlib import Path
 
 import numpy as np
@@ -53,11 +56,25 @@ def quaternion_from_rpy(rpy: np.ndarray) -> np.ndarray:
                             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
 
 
+@contextlib.contextmanager
+def as_os_error(path: Path):
+    """The storage's own errors as an OSError naming ``path`` (sqlite's "database or disk is
+    full" as ENOSPC), so a full disk reads as one line like every other I/O error."""
+    try:
+        yield
+    except sqlite3.Error as e:
+        full = "full" in str(e).lower()
+        raise OSError(errno.ENOSPC if full else errno.EIO,
+                      f"No space left on device (the bag's database: {e})" if full
+                      else f"the bag's database: {e}", str(path)) from e
+
+
 class BagWriter:
     """A ROS 2 (sqlite3, or MCAP with ``mcap``) or ROS 1 bag being written; messages built
     from plain numbers."""
 
     def __init__(self, path: str | Path, *, ros1: bool = False, mcap: bool = False):
+        self.path = Path(path)
         self.store = typestore()
         self.ros1 = ros1
         if ros1:
@@ -75,11 +92,13 @@ class BagWriter:
         self._Vector3 = t["geometry_msgs/msg/Vector3"]
 
     def __enter__(self):
-        self._writer.open()
+        with as_os_error(self.path):
+            self._writer.open()
         return self
 
     def __exit__(self, *exc):
-        self._writer.close()
+        with as_os_error(self.path):
+            self._writer.close()
 
     def _connection(self, topic: str, msgtype: str):
         if topic not in self._connections:
@@ -99,7 +118,8 @@ class BagWriter:
             data = self.store.serialize_ros1(message, msgtype)
         else:
             data = self.store.serialize_cdr(message, msgtype)
-        self._writer.write(connection, stamp, data)
+        with as_os_error(self.path):
+            self._writer.write(connection, stamp, data)
 
     def wrench(self, topic: str, stamp: int, force, torque=(0.0, 0.0, 0.0), *,
                frame_id: str = BODY_FRAME) -> None:

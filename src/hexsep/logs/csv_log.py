@@ -161,6 +161,78 @@ def _time_scale(path: Path, column: str, unit: str | None, time_unit: str | None
     return TIME_UNITS["s"]
 
 
+def cut_last_row(body: str) -> tuple[str, str | None]:
+    """(body without a last row cut short, the cut row or None). A file whose last row does
+    not end in a newline was cut while written (a writer ends every row with one): the row's
+    last cell may be a number cut short (``6.5e-06`` to ``6.5``), so the row is dropped."""
+    if not body or body.endswith(("\n", "\r")):
+        return body, None
+    head, newline, last = body.rpartition("\n")
+    if not last.strip():
+        return body, None
+    return (head + newline), last
+
+
+def _is_list_cell(cell: str) -> bool:
+    cell = cell.strip()
+    return len(cell) >= 2 and cell[0] == "[" and cell[-1] == "]"
+
+
+def expand_list_cells(cells: list[tuple[str, str | None]], body: str, sep: str
+                      ) -> tuple[list[tuple[str, str | None]], str]:
+    """A table whose cells hold lists (``"[1.0, 2.0, 3.0]"``, as pandas writes arrays) as one
+    column per element, named ``name[0]``, ``name[1]``, ... (PX4's array style, which the
+    column mapping takes): (header cells, body). Unchanged when the first row has no list."""
+    first = next((line for line in body.splitlines() if line.strip()), "")
+    row = next(csv.reader([first], delimiter=sep, skipinitialspace=True), [])
+    lists = [k for k, cell in enumerate(row) if _is_list_cell(cell)]
+    if not lists:
+        return cells, body
+    rows = list(csv.reader(io.StringIO(body), delimiter=sep, skipinitialspace=True))
+    widths = {k: len(row[k].strip()[1:-1].split(",")) for k in lists}
+    out = io.StringIO()
+    writer = csv.writer(out, delimiter=sep, lineterminator="\n")
+    for number, row in enumerate(rows, start=2):
+        if not row:
+            continue
+        expanded = []
+        for k, cell in enumerate(row):
+            if k in widths:
+                if not _is_list_cell(cell):
+                    raise ConfigError(f"column {cells[k][0]!r}: {cell!r} at row {number} is "
+                                      f"not a list like the first row's")
+                parts = [v.strip() for v in cell.strip()[1:-1].split(",")]
+                if len(parts) != widths[k]:
+                    raise ConfigError(f"column {cells[k][0]!r}: {len(parts)} values at row "
+                                      f"{number}, {widths[k]} in the first row")
+                expanded.extend(parts)
+            else:
+                expanded.append(cell)
+        writer.writerow(expanded)
+    header = []
+    for k, (name, unit) in enumerate(cells):
+        header.extend([(f"{name}[{i}]", unit) for i in range(widths[k])] if k in widths
+                      else [(name, unit)])
+    return header, out.getvalue()
+
+
+def _bad_cell(body: str, sep: str, columns: list[int], names: list[str]) -> str | None:
+    """Where the first cell that is not a number is: ``'abc' at row 702, column 'F_obse_y'``
+    (rows counted as the NaN message counts them, the header being row 1)."""
+    for number, row in enumerate(csv.reader(io.StringIO(body), delimiter=sep,
+                                            skipinitialspace=True), start=2):
+        if not row:
+            continue
+        for k in columns:
+            cell = row[k] if k < len(row) else ""
+            try:
+                float(cell)
+            except ValueError:
+                return (f"{cell!r} at row {number}, column {names[k]!r}" if k < len(row)
+                        else f"row {number} has {len(row)} cells, column {names[k]!r} missing")
+    return None
+
+
 def read_csv_log(
     path: str | Path, *, mapping: dict[str, str] | None = None, sample_period: float,
     max_gap: float, delimiter: str | None = None, decimal: str = ".",
@@ -193,11 +265,13 @@ def read_csv_log(
         raise ConfigError(f"log {path.name}: not UTF-8 text ({e.reason} at byte "
                           f"{e.start}); is it a CSV file?") from None
     sep = _delimiter(header, path, delimiter)
+    body, cut = cut_last_row(body)
     decimal_comma = decimal == ","
     if decimal_comma and sep == ",":
         raise ConfigError("--decimal ',' needs another --delimiter (';' or tab): with commas "
                           "between the cells a decimal comma cannot be told apart")
     cells = parse_header(header, sep)
+    cells, body = expand_list_cells(cells, body, sep)
     names = [name for name, _ in cells]
     units = dict(cells)
     chosen: dict[str, list[str]] = {}
@@ -227,8 +301,9 @@ def read_csv_log(
         hint = ""
         if not decimal_comma and sep != "," and re.search(r"\d,\d", body[:100_000]):
             hint = "; the numbers have decimal commas: give --decimal ','"
+        where = _bad_cell(text, sep, usecols, names)
         raise ConfigError(f"log {path.name}: not a numeric CSV table "
-                          f"({' '.join(str(e).split())}){hint}") from None
+                          f"({where or ' '.join(str(e).split())}){hint}") from None
     if len(table) < 2:
         raise ConfigError(f"log {path.name}: {len(table)} data rows; at least 2 are needed")
     raw, column = {}, 0
@@ -240,6 +315,10 @@ def read_csv_log(
     scale = _time_scale(path, chosen["t"][0], units[chosen["t"][0]], time_unit, time_cells)
     absolute = _nanoseconds(time_cells, scale, decimal_comma)
     notes = []
+    if cut is not None:
+        notes.append(f"the last row (row {len(table) + 2}, {len(cut)} characters) does not end "
+                     f"in a newline: the file was cut while written, so the row is dropped "
+                     f"(1 row of {len(table) + 1})")
     if sort:
         keep, moved, dropped = time_order(absolute)
         absolute = absolute[keep]
@@ -260,11 +339,14 @@ def read_csv_log(
                           f"('t [us]') or --time-unit")
     seconds = stamps / NS
     for field, values in raw.items():
-        bad = ~np.all(np.isfinite(values), axis=1)
+        bad = ~np.isfinite(values)
         if bad.any():
-            k = int(np.argmax(bad))
-            raise ConfigError(f"{field}: NaN or empty value at t = {seconds[k]:.9g} s (row "
-                              f"{k + 2}, a gap in the log); remove or fill it before separating")
+            k, j = (int(v) for v in np.argwhere(bad)[0])
+            row = int(keep[k]) + 2 if sort else k + 2
+            what = (f"an infinite value ({values[k, j] / scales[field][j]:g})"
+                    if np.isinf(values[k, j]) else "a NaN or empty value")
+            raise ConfigError(f"{field}: {what} at t = {seconds[k]:.9g} s (row {row}, column "
+                              f"{chosen[field][j]!r}); remove or fill it before separating")
     period = to_ns(sample_period)
     k0, n = grid_bounds(0, 0, int(stamps[-1]), period)
     grid = (k0 + np.arange(n, dtype=np.int64)) * period

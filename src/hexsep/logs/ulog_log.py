@@ -225,6 +225,34 @@ def _columns(data: dict, prefix: str, width: int | None) -> list[str] | None:
     return names
 
 
+PX4_TOPICS = ("vehicle_attitude", "vehicle_local_position", "vehicle_odometry", "esc_status",
+              "sensor_combined")
+"""Topics every PX4 flight log has: a log with them and no observed wrench is PX4's own."""
+
+HEADER_SIZE = 16  # [bytes] the ULog file header: magic, version, timestamp
+
+
+def cut_message(path: Path) -> tuple[int, int] | None:
+    """(offset, missing bytes) of a last message the file ends inside, or None when the file
+    ends at a message boundary. ULog's messages are framed by a 3-byte header (uint16 size,
+    uint8 type): the frames are walked from the file header to the end."""
+    import mmap
+
+    with open(path, "rb") as f:
+        size = f.seek(0, 2)
+        if size <= HEADER_SIZE:
+            return None
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as data:
+            offset = HEADER_SIZE
+            unpack = struct.Struct("<H").unpack_from
+            while offset + 3 <= size:
+                end = offset + 3 + unpack(data, offset)[0]
+                if end > size:
+                    return offset, end - size
+                offset = end
+            return (offset, offset + 3 - size) if offset < size else None
+
+
 def _topic(ulog, name: str):
     found = [d for d in ulog.data_list if d.name == name]
     if not found:
@@ -255,7 +283,17 @@ def read_ulog(
         raise ConfigError(f"log {path.name}: not a readable ULog file ({type(e).__name__}: "
                           f"{' '.join(str(e).split())})") from None
     topics = sorted({d.name for d in ulog.data_list})
+    declared = set(getattr(ulog, "message_formats", {}) or {}) | {
+        sub.name for sub in (getattr(ulog, "_subscriptions", {}) or {}).values()
+        if hasattr(sub, "name")}
     raw: dict[str, tuple[np.ndarray, np.ndarray, str]] = {}  # name -> (stamps ns, values, src)
+    notes = []
+    cut = cut_message(path)
+    if cut is not None:
+        offset, missing = cut
+        notes.append(f"log {path.name} ends inside a message (at byte {offset}, {missing} "
+                     f"bytes short): the file was cut while written; read up to its last whole "
+                     f"message, and what the logger wrote after it is missing")
 
     def take(field: str, width: int | None, default: str | None, *, required: bool = False,
              scale: float = 1.0):
@@ -264,10 +302,27 @@ def read_ulog(
             return None
         topic_name, prefix = _split(source, field)
         data = _topic(ulog, topic_name)
+        if data is not None and len(data.data.get("timestamp", ())) == 0:
+            data = None
+            if required or field in mapping:
+                raise ConfigError(f"{field}: topic {topic_name!r} is declared in the log "
+                                  f"{path.name} but has no messages; name a topic with "
+                                  f"messages with --map {field}=TOPIC.FIELD")
         if data is None:
             if required or field in mapping:
+                if topic_name in declared:
+                    raise ConfigError(f"{field}: topic {topic_name!r} is declared in the log "
+                                      f"{path.name} but has no messages; name a topic with "
+                                      f"messages with --map {field}=TOPIC.FIELD")
+                shown = ", ".join(topics) if topics else "none: no topic has messages"
+                why = ""
+                if field == "F_obse" and any(t in topics for t in PX4_TOPICS):
+                    why = ("; this is a PX4 flight log, and PX4 logs no external-wrench "
+                           "estimate: the observed wrench the separation needs (F_obse, the "
+                           "momentum observer's force) is missing; log one on a topic of your "
+                           "own")
                 raise ConfigError(f"{field}: topic {topic_name!r} not in the log {path.name} "
-                                  f"(topics: {', '.join(topics)}); name it with --map "
+                                  f"(topics: {shown}){why}; name it with --map "
                                   f"{field}=TOPIC.FIELD")
             return None
         cols = _columns(data.data, prefix or "", width)
@@ -303,7 +358,6 @@ def read_ulog(
                                        "esc_status.esc[i].esc_rpm")
     take("power", None, ULOG_FIELDS["power"].default)
     _odometry(ulog, mapping, raw, path)
-    notes = []
     for name, (stamps, values, source) in list(raw.items()):
         if not sort:
             try:

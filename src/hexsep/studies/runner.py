@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from hexsep.outputs import MARKER, check_output_dir, output_lock
+from hexsep.outputs import check_output_dir, output_lock, staged_dir
 from hexsep.results import write_summary, write_text
 
 STATUSES = ("done", "skipped", "diverged", "failed")
@@ -190,20 +190,19 @@ def run_scenario(
         if not force and finished_key(out) == key:
             record["status"] = "skipped"
         else:
-            # summary.json marks a finished run: remove it first, so a run stopped half-way
-            # (Ctrl-C, a killed worker) is never taken for a finished one.
-            with output_lock(out):
-                (out / "summary.json").unlink(missing_ok=True)
-                out.mkdir(parents=True, exist_ok=True)
-                (out / MARKER).touch()  # hexsep's folder, even if the run is stopped here
-                write_text(out / "scenario.yaml", DumpScenario(scenario))
-                Simulate(scenario, out_dir=out, plots=plots, replay_methods=methods)
-                record["status"] = "done"
-                _add_key(out, key)
-    except SimulationDiverged as e:
-        record.update(status="diverged", error=str(e))
-        if key is not None and (out / "summary.json").is_file():
-            _add_key(out, key)
+            # Staged as `hexsep simulate` stages its folder: the run (its scenario.yaml too) is
+            # written into a temporary folder beside ``out`` and moved in whole at the end, so
+            # a run stopped half-way (Ctrl-C, SIGTERM, a killed worker) leaves the earlier
+            # run as it was, never a mix of two.
+            with output_lock(out), staged_dir(out) as tmp:
+                write_text(tmp / "scenario.yaml", DumpScenario(scenario))
+                try:
+                    Simulate(scenario, out_dir=tmp, plots=plots, replay_methods=methods)
+                    record["status"] = "done"
+                except SimulationDiverged as e:  # its partial results are kept, keyed
+                    record.update(status="diverged", error=str(e))
+                if (tmp / "summary.json").is_file():
+                    _add_key(tmp, key)
     except Exception as e:  # noqa: BLE001 - a sweep reports every failure and goes on
         record["error"] = f"{type(e).__name__}: {e}"
         record["traceback"] = traceback.format_exc()

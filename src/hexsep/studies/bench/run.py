@@ -43,6 +43,7 @@ SWEEP_SCENARIOS = ["wind_0", "wind_45", "wind_90", "no_disturbance"]
 SWEEP_DURATION = None  # whole trajectory per sweep run (67 s), as `hexsep sweep` runs them
 QUICK_DURATION = 4.0  # [s] --quick: a smoke test of every measurement, not a figure
 QUICK_SWEEP_DURATION = 1.0  # [s]
+MAX_FIT_REPEATS = 1000  # [-] most repeats of the timed separation fit
 TARGETS = {  # on a 2-core machine
     "real_time_factor_min": 10.0,
     "full_over_floor_max": 2.5,

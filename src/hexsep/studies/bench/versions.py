@@ -89,7 +89,12 @@ def check_baseline(baseline: str, repository: Path | None = None) -> None:
     typo is refused before the benchmark times anything."""
     from hexsep.errors import ConfigError
 
-    if Path(baseline).is_dir():
+    path = Path(baseline)
+    if path.is_dir():
+        if not any((path / where / "hexsep" / "__init__.py").is_file() for where in ("src", ".")):
+            raise ConfigError(f"--baseline {baseline}: the folder holds no hexsep source "
+                              "(neither src/hexsep/__init__.py nor hexsep/__init__.py); allowed: "
+                              "a checkout's folder, its src, or a commit, branch or tag")
         return
     repository = repository or Path(__file__).resolve().parents[4]
     found = subprocess.run(["git", "-C", str(repository), "rev-parse", "--verify", "--quiet",

@@ -297,7 +297,7 @@ def ranking(aggregates: dict, methods: list[str]) -> list[dict]:
         totals = [e["methods"][m]["total"]["mean"] for e in scenarios.values()]
         if not totals or any(t is None for t in totals):
             rows.append({"method": m, "mean_total": None, "default_eligible": False,
-                         "worse_than_baseline": []})
+                         "worse_than_baseline": [], "same_as": None, "same_as_runs": 0})
             continue
         worse = [n for n, e in scenarios.items()
                  if REFERENCE in e["methods"]
@@ -354,6 +354,11 @@ def collect(
     if bad:
         raise ConfigError(f"unknown scenario(s) {', '.join(bad)}; known: "
                           f"{', '.join(sorted(known))}")
+    from hexsep.validation import check_reaches_interaction
+
+    for name in scenarios:  # a study over the interaction: refuse a run that cannot reach it
+        with_duration = [*overrides] + ([f"{{duration: {duration!r}}}"] if duration else [])
+        check_reaches_interaction(LoadScenario(name, overrides=with_duration), "duration")
     out_dir = Path(out_dir)
     shown = timeseries_run(list(scenarios))
     calls = []

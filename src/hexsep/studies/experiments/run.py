@@ -96,6 +96,36 @@ def experiment_table(compare_dir: Path, compare: dict, seeds: int) -> dict:
     return table
 
 
+def check_options(*, seeds: int, methods: list[str] | None, jobs: int,
+                  duration: float | None) -> None:
+    """Raises ConfigError for a bad option of the study, before anything runs: seeds, worker
+    count, methods, a duration that ends before an experiment's interaction."""
+    from hexsep.errors import ConfigError
+    from hexsep.scenario import LoadScenario
+    from hexsep.separation import ESTIMATORS
+    from hexsep.studies.compare.run import MAX_SEEDS
+    from hexsep.studies.runner import check_run_options
+    from hexsep.validation import check_reaches_interaction
+
+    if not (isinstance(seeds, int) and 1 <= seeds <= MAX_SEEDS):
+        raise ConfigError(f"--seeds {seeds}: allowed: 1 to {MAX_SEEDS}")
+    check_run_options(jobs=jobs, executor="local", duration=duration)
+    unknown = [m for m in methods or () if m not in ESTIMATORS]
+    if unknown:
+        raise ConfigError(f"unknown method(s) {', '.join(unknown)}; known: "
+                          f"{', '.join(sorted(ESTIMATORS))}")
+    for name in EXPERIMENTS:
+        check_reaches_interaction(LoadScenario(name, overrides=[f"{{duration: {duration!r}}}"]
+                                               if duration else []), "--duration")
+
+
+def failed_runs(compare: dict) -> list[dict]:
+    """The runs of a benchmark part that did not finish: key, status, error."""
+    return [{"key": r.get("key", r.get("name", "?")), "status": r.get("status", "failed"),
+             "error": r.get("error", "")} for r in compare.get("records", [])
+            if r.get("status") not in ("done", "skipped")]
+
+
 def run_experiments(
     out_dir: str | Path, *, seeds: int = 3, jobs: int = 2, methods: list[str] | None = None,
     effects: bool = True, duration: float | None = None, force: bool = False,
@@ -110,7 +140,8 @@ def run_experiments(
                           figures=False)
     result = {"seeds": seeds, "duration": duration, "methods": compare["methods"],
               "experiments": experiment_table(out_dir / "compare", compare, seeds),
-              "wall_time": compare["wall_time"], "effects": {}}
+              "wall_time": compare["wall_time"], "effects": {},
+              "failed": failed_runs(compare)}
     if effects:
         for label, overrides in EFFECTS.items():
             part = run_compare(["exp1"], out_dir / "effects" / label, seeds=seeds,
@@ -124,6 +155,8 @@ def run_experiments(
                 "methods": {m: v["total"] for m, v in entry.get("methods", {}).items()},
             }
             result["wall_time"] += part["wall_time"]
+            result["failed"] += [{**f, "key": f"effects/{label}/{f['key']}"}
+                                 for f in failed_runs(part)]
     write_text(out_dir / "experiments.json", json.dumps(result, indent=1) + "\n")
     return write_outputs(out_dir, result, figures=figures)
 

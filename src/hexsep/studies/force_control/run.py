@@ -142,6 +142,11 @@ def collect(
     if bad:
         raise ConfigError(f"unknown separation method(s) {bad}; known: "
                           f"{', '.join(sorted(ESTIMATORS))}")
+    from hexsep.validation import check_reaches_interaction
+
+    for name in present:  # the push-force figures are over the interaction
+        check_reaches_interaction(LoadScenario(name, overrides=[f"{{duration: {duration!r}}}"]
+                                               if duration else []), "duration")
     out_dir = Path(out_dir)
     all_calls, all_where = [], []
     for name in present:
