@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -524,3 +525,127 @@ def test_a_signal_that_stops_early_shortens_the_grid_unless_left_out(tmp_path, c
     assert "note:" not in capsys.readouterr().out
     summary = json.loads((tmp_path / "o2" / "summary.json").read_text())
     assert summary["t_end"] == pytest.approx(39.95) and "pose" not in summary["signals"]
+
+
+# --- logs read whole or refused -------------------------------------------------------------
+
+def _hexsep_csv(path, t, F, last="%.12g"):
+    """Rows ``t,F_x,F_y,F_z`` each ending in a newline, as a writer leaves them."""
+    lines = ["t [s],F_obse_x [N],F_obse_y [N],F_obse_z [N]"]
+    lines += [",".join(f"{v:.12g}" for v in (tk, *Fk)) for tk, Fk in zip(t, F, strict=True)]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_a_csv_cut_inside_its_last_row_is_read_without_that_row_and_says_so(tmp_path):
+    t = np.arange(0.0, 40.0, 0.05)
+    F = flight(t)
+    F[-1, 2] = 6.5e-06
+    whole = _hexsep_csv(tmp_path / "whole.csv", t, F)
+    text = whole.read_text()
+    assert text.endswith("6.5e-06\n")
+    cut = tmp_path / "cut.csv"
+    cut.write_text(text[: -len("e-06\n")])  # the writer stopped inside the last cell: "6.5"
+    log = read_csv_log(cut, sample_period=0.05, max_gap=0.5)
+    # By hand: every row but the cut one, the last value read is the row before's.
+    assert log.sources["F_obse"]["samples"] == len(t) - 1
+    assert float(np.max(np.abs(log.series["F_obse"][:, 2]))) < 1.0  # never 6.5 N
+    assert log.series["F_obse"][-1].tolist() == pytest.approx(F[-2].tolist(), abs=1e-11)
+    assert len(log.notes) == 1 and "does not end in a newline" in log.notes[0]
+    assert "dropped" in log.notes[0] and f"row {len(t) + 1}" in log.notes[0]
+    assert read_csv_log(whole, sample_period=0.05, max_gap=0.5).notes == []
+
+
+@pytest.mark.parametrize("cell, said", [("inf", "an infinite value (inf)"),
+                                        ("-inf", "an infinite value (-inf)"),
+                                        ("nan", "a NaN or empty value")])
+def test_a_non_finite_cell_is_named_as_what_it_is_with_its_column(tmp_path, cell, said):
+    t = np.arange(0.0, 40.0, 0.05)
+    path = _hexsep_csv(tmp_path / "f.csv", t, flight(t))
+    lines = path.read_text().splitlines()
+    cells = lines[700].split(",")
+    cells[2] = cell  # row 701 of the file (the header is row 1), column F_obse_y
+    lines[700] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError) as e:
+        read_csv_log(path, sample_period=0.05, max_gap=0.5)
+    assert said in str(e.value) and "row 701" in str(e.value)
+    assert "column 'F_obse_y'" in str(e.value)
+
+
+def test_a_text_cell_is_named_by_its_column_and_the_row_the_nan_message_counts(tmp_path):
+    t = np.arange(0.0, 40.0, 0.05)
+    path = _hexsep_csv(tmp_path / "f.csv", t, flight(t))
+    lines = path.read_text().splitlines()
+    cells = lines[700].split(",")
+    cells[3] = "abc"
+    lines[700] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError) as e:
+        read_csv_log(path, sample_period=0.05, max_gap=0.5)
+    assert "'abc' at row 701, column 'F_obse_z'" in str(e.value)
+
+
+def test_list_valued_cells_are_read_as_arrays(tmp_path):
+    t = np.arange(0.0, 40.0, 0.05)
+    F = flight(t)
+    truth = F + 1.0
+    rows = ["t,F_obse,F_inte"] + [
+        f'{tk:.12g},"[{Fk[0]:.12g}, {Fk[1]:.12g}, {Fk[2]:.12g}]",'
+        f'"[{Gk[0]:.12g}, {Gk[1]:.12g}, {Gk[2]:.12g}]"' for tk, Fk, Gk in zip(t, F, truth,
+                                                                            strict=True)]
+    (tmp_path / "lists.csv").write_text("\n".join(rows) + "\n")
+    log = read_csv_log(tmp_path / "lists.csv", sample_period=0.05, max_gap=0.5)
+    # By hand: the grid is the rows' own times, so each sample is its row's list.
+    np.testing.assert_allclose(log.series["F_obse"], F, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(log.series["F_inte"], truth, rtol=0, atol=1e-11)
+    assert log.sources["F_obse"]["source"] == ["F_obse[0]", "F_obse[1]", "F_obse[2]"]
+
+
+def _small_ulog(path, topics=("hexsep_wrench_obse",), messages=True):
+    from hexsep.logs.ulog_log import ULogWriter
+
+    t = np.arange(0.0, 40.0, 0.05)
+    writer = ULogWriter(path)
+    for name in topics:
+        topic = writer.add_topic(name, [("double[3]", "force")])
+        if messages:
+            writer.add(topic, np.arange(len(t)) * 50_000, {"force": flight(t) * [1, -1, -1]})
+    writer.close()
+    return path
+
+
+def test_a_ulog_cut_inside_a_message_is_noted_with_how_much(tmp_path):
+    from hexsep.logs.ulog_log import read_ulog
+
+    whole = _small_ulog(tmp_path / "whole.ulg")
+    data = whole.read_bytes()
+    message = 3 + 2 + 8 + 24  # header, msg_id, timestamp, three doubles
+    (tmp_path / "cut.ulg").write_bytes(data[: len(data) - 10])  # 10 bytes of the last one
+    log = read_ulog(tmp_path / "cut.ulg", sample_period=0.05, max_gap=0.5)
+    assert log.sources["F_obse"]["samples"] == 799  # the last, cut message is not read
+    assert len(log.notes) == 1 and "ends inside a message" in log.notes[0]
+    assert f"at byte {len(data) - message}, 10 bytes short" in log.notes[0]
+    assert read_ulog(whole, sample_period=0.05, max_gap=0.5).notes == []
+
+
+def test_a_ulog_topic_without_messages_says_so(tmp_path):
+    from hexsep.logs.ulog_log import read_ulog
+
+    path = _small_ulog(tmp_path / "empty.ulg", messages=False)
+    with pytest.raises(ConfigError, match="'hexsep_wrench_obse' is declared in the log "
+                                          "empty.ulg but has no messages"):
+        read_ulog(path, sample_period=0.05, max_gap=0.5)
+
+
+def test_a_px4_log_without_an_observer_says_px4_logs_no_wrench_estimate(tmp_path):
+    from hexsep.logs.ulog_log import read_ulog
+
+    px4 = Path("/work/shared/data/px4/sample.ulg")
+    path = px4 if px4.is_file() else _small_ulog(tmp_path / "px4.ulg",
+                                                 topics=("vehicle_attitude",))
+    with pytest.raises(ConfigError) as e:
+        read_ulog(path, sample_period=0.05, max_gap=0.5)
+    message = str(e.value)
+    assert "PX4 logs no external-wrench estimate" in message
+    assert "F_obse" in message and "--map F_obse=TOPIC.FIELD" in message
