@@ -51,6 +51,20 @@ def nothing_built(monkeypatch):
     monkeypatch.setattr(hexsep.simulate, "MakeClosedLoop", refuse)
 
 
+@pytest.fixture
+def nothing_run(monkeypatch):
+    """Fails the test if a study starts its runs or the benchmark times anything."""
+    import hexsep.studies.bench.run
+    import hexsep.studies.runner
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a study or benchmark ran for bad input")
+
+    for name in ("local_futures", "dask_futures"):
+        monkeypatch.setattr(hexsep.studies.runner, name, refuse)
+    monkeypatch.setattr(hexsep.studies.bench.run, "collect", refuse)
+
+
 def simulate(tmp_path, *args):
     return main(["simulate", "--out", str(tmp_path / "out"), "--quiet", "--no-record",
                  "--no-plots", "--duration", "0.2", *args])
@@ -112,6 +126,20 @@ def one_error_line(capsys) -> str:
     ("{wall: {friction: 1.0e6}}", ["wall.friction 1e+06", "0 to 2"]),
     ("{trajectory: {hover_height: -5}}", ["trajectory.hover_height -5", "above the ground"]),
     ("{name: ../../x}", ["name '../../x'", "not a plain name"]),
+    # rates and steps that would schedule more events than a run may (before: hung or crawled)
+    ("{force_control: {period: 1.0e-7}}",
+     ["force_control.period 1e-07", "at most once per controller.period", ">= 0.0025 s"]),
+    ("{trajectory: {slide_amplitude: 0.3, slide_step: 1.0e-9}}",
+     ["trajectory.slide_step 1e-09", "1.2e+09 slide targets", "100000 allowed", ">= 1.2e-05 m"]),
+    ("{trajectory: {gui_step: 1.0e-9}}",
+     ["trajectory.gui_step 1e-09", "approach steps", "100000 allowed", ">= 4.5e-06 m"]),
+    ("{trajectory: {gui_interval: 1.0e-9}}",
+     ["trajectory.gui_interval 1e-09", "clicks over the run", "100000 allowed"]),
+    ("{fan: {sample_period: 1.0e-9}}",
+     ["fan.sample_period 1e-09", "2e+08 updates", "2000000 allowed"]),
+    ("{fan: {outlet_speed: 1.0e6}}", ["fan.outlet_speed 1e+06 m/s", "at most 20 m/s"]),
+    ("{fan: {diameter: 50.0}}", ["fan.diameter 50 m", "at most 2 m"]),
+    ("{fan: {position: [-1.0e6, 4.4, 1.0]}}", ["fan.position", "within +-100 m"]),
 ])
 def test_bad_override_exits_2_with_one_line_before_building(
         tmp_path, capsys, nothing_built, override, expected):
@@ -136,19 +164,36 @@ def _bad_csv(tmp_path):
     (["separate", "LOG", "--seed", "-1"], ["--seed", "-1", "[0, 4294967295]"]),
     (["separate", "LOG", "--sample-period", "1e-7"], ["--sample-period 1e-07", "0.001 to 1 s"]),
     (["to-bag", "BADRUN", "BAG"], ["timeseries.csv", "BADRUN"]),
+    # a study whose runs end before the interaction (its figures are all over it)
+    (["compare", "--scenarios", "wind_45", "--seeds", "1", "--duration", "5"],
+     ["duration 5 s ends before the interaction phase of wind_45", "at the earliest 23 s",
+      "allowed: > 23 s"]),
+    (["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1", "--duration", "5"],
+     ["duration 5 s ends before the interaction phase of wind_45"]),
+    (["experiments", "--seeds", "1", "--duration", "20"],
+     ["--duration 20 s ends before the interaction phase of exp1", "at the earliest 39 s"]),
+    (["experiments", "--seeds", "0"], ["--seeds 0", "1 to 1000"]),
+    # the benchmark's options, checked before it times anything
+    (["bench", "--fit-repeats", "-3"], ["--fit-repeats -3", "1 to 1000"]),
+    (["bench", "--baseline", "EMPTY"], ["--baseline", "holds no hexsep source"]),
+    (["bench", "--out", "EMPTY"], ["--out", "a folder is there, a file is needed"]),
 ])
-def test_bad_command_line_values_exit_2_before_running(tmp_path, capsys, nothing_built, args,
-                                                      expected):
+def test_bad_command_line_values_exit_2_before_running(tmp_path, capsys, nothing_built,
+                                                      nothing_run, args, expected):
     from tests.test_logs import flight, write_csv
 
     t = np.arange(0.0, 40.0, 0.05)
     log = write_csv(tmp_path / "flight.csv", t, flight(t))
     bad_run = _bad_csv(tmp_path)
+    (tmp_path / "empty").mkdir()
     args = [str(log) if a == "LOG" else str(bad_run) if a == "BADRUN" else
-            str(tmp_path / "bag") if a == "BAG" else a for a in args]
+            str(tmp_path / "bag") if a == "BAG" else str(tmp_path / "empty") if a == "EMPTY"
+            else a for a in args]
     expected = [e.replace("BADRUN", str(bad_run)) for e in expected]
     out = tmp_path / "out"
-    extra = [] if args[0] == "to-bag" else ["--out", str(out), "--quiet"]
+    extra = ([] if args[0] == "to-bag" else ["--out", str(tmp_path / "bench.json")]
+             if args[0] == "bench" and "--out" not in args else [] if args[0] == "bench"
+             else ["--out", str(out), "--quiet"])
     assert main([*args, *extra]) == 2
     line = one_error_line(capsys)
     for text in expected:

@@ -446,6 +446,15 @@ def _compare(args) -> int:
         from hexsep.studies.runner import check_run_options
 
         check_run_options(jobs=args.jobs, executor=args.executor, duration=args.duration)
+    if args.duration is not None:  # the study's figures are over the interaction
+        from hexsep.scenario import LoadScenario, ScenarioNames
+        from hexsep.validation import check_reaches_interaction
+
+        known = set(ScenarioNames())
+        for name in args.scenarios or DEFAULT_SCENARIOS:
+            if name in known:
+                check_reaches_interaction(LoadScenario(
+                    name, overrides=[f"{{duration: {args.duration!r}}}"]), "duration")
     if args.closed_loop:
         return _compare_closed_loop(args)
     scenarios = args.scenarios or DEFAULT_SCENARIOS

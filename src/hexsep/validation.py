@@ -493,7 +493,7 @@ def check_event_counts(s) -> None:
     for name, value in periodic:
         if end / value > MAX_EVENTS:
             raise ConfigError(f"{name} {value:g} s needs {end / value:.3g} updates over the "
-                              f"{end:g} s run, more than the {MAX_EVENTS:g} allowed; allowed: "
+                              f"{end:g} s run, more than the {MAX_EVENTS} allowed; allowed: "
                               f">= {end / MAX_EVENTS:.3g} s (or a shorter duration)")
     t = s.trajectory
     clicks = [
@@ -507,7 +507,7 @@ def check_event_counts(s) -> None:
     for name, value, unit, count, what, smallest in clicks:
         if math.ceil(count) > MAX_CLICKS:
             raise ConfigError(f"{name} {value:g} {unit} makes {count:.3g} {what}, more than "
-                              f"the {MAX_CLICKS:g} allowed; allowed: >= {smallest:.3g} {unit}")
+                              f"the {MAX_CLICKS} allowed; allowed: >= {smallest:.3g} {unit}")
 
 
 def earliest_interaction(s) -> float:
