@@ -189,6 +189,7 @@ def write_marker(marker: Path) -> None:
 def check_output_dir(path, what: str, *, inputs=(), foreign_ok: bool = False) -> Path:
     """ConfigError unless ``path`` can take a hexsep result folder (see module)."""
     path = Path(path)
+    _check_names(path, what)
     for source in inputs:
         if source is not None and _overlaps(path, source):
             raise ConfigError(f"{what} {path}: it is, holds or lies inside the input {source}; "
@@ -210,6 +211,7 @@ def check_output_dir(path, what: str, *, inputs=(), foreign_ok: bool = False) ->
 def check_output_file(path, what: str, *, inputs=()) -> Path:
     """ConfigError unless ``path`` can take a file (not a folder, writable, not an input)."""
     path = Path(path)
+    _check_names(path, what)
     for source in inputs:
         if source is not None and _overlaps(path, source):
             raise ConfigError(f"{what} {path}: it is or lies inside the input {source}; "
@@ -227,6 +229,7 @@ def check_new_path(path, what: str, *, others=()) -> Path:
     """ConfigError unless ``path`` does not exist, can be created and is apart from ``others``
     (``(name, path)`` of the other outputs and inputs)."""
     path = Path(path)
+    _check_names(path, what)
     if path.exists():
         raise ConfigError(f"{what} {path} exists already; choose a new path")
     for name, other in others:
@@ -330,13 +333,19 @@ def describe_os_error(error: OSError) -> str:
 
 
 @contextlib.contextmanager
-def naming_path(path):
-    """Gives an OSError raised in the block without a path (a writer's ENOSPC) ``path``."""
+def naming_path(path, staging=None):
+    """Gives an OSError raised in the block the output's own path: ``path`` when it names
+    none (a writer's ENOSPC), the path in ``path`` when it names one in the ``staging``
+    folder that stands for it (the user never chose that name)."""
     try:
         yield
     except OSError as e:
-        if e.filename is None:
+        name = None if e.filename is None else str(e.filename)
+        if name is None:
             raise OSError(e.errno, e.strerror or str(e), str(path)) from e
+        if staging is not None and (name == str(staging) or name.startswith(f"{staging}/")):
+            raise OSError(e.errno, e.strerror or str(e),
+                          str(path) + name[len(str(staging)):]) from e
         raise
 
 
@@ -349,7 +358,7 @@ def staged_dir(out):
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=side_name(out, ".tmp-")))
     try:
-        with naming_path(out):
+        with naming_path(out, tmp):
             write_marker(tmp / MARKER)
             yield tmp
             commit_dir(tmp, out)
@@ -367,7 +376,7 @@ def staged_entry(target):
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=side_name(target, ".tmp-")))
     try:
-        with naming_path(target):
+        with naming_path(target, tmp / target.name):
             yield tmp / target.name
             os.rename(tmp / target.name, target)
     finally:
