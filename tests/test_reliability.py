@@ -514,3 +514,67 @@ def test_a_failed_in_loop_fit_keeps_the_methods_that_do_not_need_it():
     error = s["F_obse"][interaction] - prio.mean(axis=0) - s["F_inte"][interaction]
     assert methods["hover_baseline"]["total"] == pytest.approx(
         np.sqrt(np.sum(np.mean(error**2, axis=0))), rel=1e-9)
+
+
+# --- studies end the way their runs did ------------------------------------------------------
+
+class _Done:
+    def __init__(self, record):
+        self.record = record
+
+    def result(self):
+        return self.record
+
+
+def _every_run_fails(monkeypatch):
+    import hexsep.studies.runner
+
+    def failing(jobs, calls, function=None):
+        for args, kwargs in calls:
+            yield args[0], _Done({"key": args[0], "name": kwargs.get("name", args[0]),
+                                  "seed": kwargs.get("seed", 0),
+                                  "seed_index": kwargs.get("seed_index", 0),
+                                  "out_dir": str(Path(args[1]) / args[0]), "status": "failed",
+                                  "wall_time": 0.0, "error": "RuntimeError: the wall fell"})
+
+    monkeypatch.setattr(hexsep.studies.runner, "local_futures", failing)
+
+
+def test_a_compare_whose_runs_all_fail_reports_them_and_exits_1(tmp_path, capsys,
+                                                                monkeypatch):
+    _every_run_fails(monkeypatch)
+    out = tmp_path / "cmp"
+    assert main(["compare", "--scenarios", "wind_45", "gust_45", "--seeds", "1", "--out",
+                 str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"{name}/s0: failed: RuntimeError: the wall fell"
+                                for name in ("wind_45", "gust_45")]
+    assert (out / "REPORT.md").is_file() and (out / "compare.json").is_file()
+
+
+def test_the_ranking_of_a_study_without_a_finished_run_has_no_rank():
+    from hexsep.studies.compare.run import aggregate, ranking
+
+    rows = ranking(aggregate([], ["thesis", "lever_arm"]), ["thesis", "lever_arm"])
+    assert [(r["method"], r["rank"], r["same_as"]) for r in rows] == [
+        ("thesis", None, None), ("lever_arm", None, None)]
+
+
+@pytest.mark.parametrize("failures", [[], [{"scenario": "wind_45", "variant": "truth",
+                                            "seed": 0, "status": "failed",
+                                            "error": "RuntimeError: the wall fell"}]])
+def test_the_closed_loop_compare_ends_cleanly(tmp_path, capsys, monkeypatch, failures):
+    import hexsep.studies.force_control.run
+
+    def study(names, out, **options):
+        return {"rows": [], "failures": failures, "targets": [], "runs": []}
+
+    monkeypatch.setattr(hexsep.studies.force_control.run, "run_force_comparison", study)
+    code = main(["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1", "--out",
+                 str(tmp_path / "fc"), "--quiet"])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert code == (1 if failures else 0)
+    assert err.splitlines() == (["wind_45/truth/seed 0: failed: RuntimeError: the wall fell"]
+                                if failures else [])
