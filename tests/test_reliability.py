@@ -578,3 +578,17 @@ def test_the_closed_loop_compare_ends_cleanly(tmp_path, capsys, monkeypatch, fai
     assert code == (1 if failures else 0)
     assert err.splitlines() == (["wind_45/truth/seed 0: failed: RuntimeError: the wall fell"]
                                 if failures else [])
+
+
+def test_a_closed_loop_compare_whose_runs_all_fail_reports_them_and_exits_1(tmp_path, capsys,
+                                                                            monkeypatch):
+    _every_run_fails(monkeypatch)
+    out = tmp_path / "fc"
+    assert main(["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1",
+                 "--methods", "thesis", "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert lines and all(line.startswith("wind_45/") and line.endswith(
+        ": failed: RuntimeError: the wall fell") for line in lines), err
+    assert "## Runs that did not finish" in (out / "REPORT.md").read_text()

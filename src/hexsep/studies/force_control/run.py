@@ -248,7 +248,8 @@ def write_outputs(out_dir: str | Path, result: dict) -> None:
     from hexsep.studies.force_control.report import render
 
     out_dir = Path(out_dir)
-    result["figures"] = write_figures(result, out_dir)
+    # no finished run, no figure: the report lists the runs that did not finish
+    result["figures"] = write_figures(result, out_dir) if result["rows"] else []
     write_summary(out_dir / "force_compare.json", result)
     write_text(out_dir / "REPORT.md", render(result))
 
