@@ -128,7 +128,7 @@ def one_error_line(capsys) -> str:
     ("{name: ../../x}", ["name '../../x'", "not a plain name"]),
     # rates and steps that would schedule more events than a run may (before: hung or crawled)
     ("{force_control: {period: 1.0e-7}}",
-     ["force_control.period 1e-07", "at most once per controller.period", ">= 0.0025 s"]),
+     ["force_control.period 1e-07", "never seen", ">= 0.0025 s"]),
     ("{trajectory: {slide_amplitude: 0.3, slide_step: 1.0e-9}}",
      ["trajectory.slide_step 1e-09", "1.2e+09 slide targets", "100000 allowed", ">= 1.2e-05 m"]),
     ("{trajectory: {gui_step: 1.0e-9}}",
@@ -468,6 +468,8 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
     out = tmp_path / "sweep"
     quick = ("{duration: 3.0}",)
     assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+    before = {p.name: p.read_bytes() for p in (out / "b").iterdir()}
+    key = sweep.finished_key(out / "b")
 
     def stops_half_way(scenario, *, out_dir, **kwargs):
         (Path(out_dir) / "timeseries.csv").write_text("t [s]\n0.0\n")  # a partial file
@@ -476,11 +478,14 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
     monkeypatch.setattr(hexsep.simulate, "Simulate", stops_half_way)
     assert sweep.run_scenario("b", out, overrides=quick, plots=False,
                               force=True)["status"] == "failed"
-    assert not (out / "b" / "summary.json").exists()
-    assert sweep.finished_key(out / "b") is None
+    # The run is staged: the partial file never reaches the folder, which keeps the earlier
+    # whole run (its own summary, series and key), and nothing else is left beside it.
+    assert {p.name: p.read_bytes() for p in (out / "b").iterdir()} == before
+    assert sweep.finished_key(out / "b") == key is not None
+    assert [p.name for p in out.iterdir()] == ["b"]
     monkeypatch.undo()
     monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
-    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "skipped"
 
 
 # A failed in-loop fit ------------------------------------------------------------------------

@@ -323,12 +323,14 @@ CAUSES = {errno.ENOSPC: "the disk is full; free some space or write elsewhere",
 def describe_os_error(error: OSError) -> str:
     """One line naming the path and the cause of an I/O error (and that nothing earlier was
     lost: every output is staged, see module)."""
-    path = error.filename if error.filename is not None else "an output"
     cause = error.strerror or str(error) or type(error).__name__
     name = errno.errorcode.get(error.errno or 0)
     hint = CAUSES.get(error.errno or 0)
-    head = f"{path}: {cause}" + (f" ({name})" if name else "")
+    head = (cause if error.filename is None else f"{error.filename}: {cause}") + (
+        f" ({name})" if name else "")
     tail = f"; {hint}" if hint else ""
+    if error.filename is None:
+        return f"{head}{tail}"
     return f"{head}{tail}; nothing half-written was left and earlier results are as they were"
 
 

@@ -484,10 +484,14 @@ def check_event_counts(s) -> None:
 
     end = run_end(s)
     f, period = s.force_control, s.controller.period
-    if f.period < period - 1e-12:
+    fastest = min(period, s.plant.time_step)
+    if f.period < fastest - 1e-12:
         raise ConfigError(f"force_control.period {f.period:g} s: the force loop moves the "
-                          f"controller's set point, at most once per controller.period; "
-                          f"allowed: >= {period:g} s")
+                          f"controller's set point, and updates faster than both the "
+                          f"controller and the plant step are never seen; allowed: >= "
+                          f"{fastest:g} s "
+                          f"(controller.period {period:g} s, plant.time_step "
+                          f"{s.plant.time_step:g} s)")
     periodic = [("force_control.period", f.period), ("controller.period", period),
                 ("fan.sample_period", s.fan.sample_period)]
     for name, value in periodic:
