@@ -15,7 +15,7 @@ from hexsep.outputs import (
     check_new_path,
     check_output_dir,
     check_output_file,
-    claim_dir,
+    claimed_dir,
     describe_os_error,
     output_lock,
     staged_dir,
@@ -174,8 +174,8 @@ def _sweep(args) -> int:
         raise ConfigError("--scheduler needs --executor dask")
     _claim_folder(args.out)
     try:
-        with output_lock(args.out), tqdm(total=len(names), unit="run", disable=args.quiet) as bar:
-            claim_dir(args.out)
+        with output_lock(args.out), claimed_dir(args.out), tqdm(
+                total=len(names), unit="run", disable=args.quiet) as bar:
             def finished(record):
                 bar.write(describe(record))
                 bar.update()
@@ -410,9 +410,7 @@ def _compare_closed_loop(args) -> int:
     out = args.out if args.out != Path("results") / "compare" else (
         Path("results") / "force_compare")
     _claim_folder(out)
-    with output_lock(out), tqdm(unit="run", disable=args.quiet) as bar:
-        claim_dir(out)
-
+    with output_lock(out), claimed_dir(out), tqdm(unit="run", disable=args.quiet) as bar:
         def finished(record):
             bar.write(describe(record))
             bar.update()
@@ -459,9 +457,8 @@ def _compare(args) -> int:
         return _compare_closed_loop(args)
     scenarios = args.scenarios or DEFAULT_SCENARIOS
     _claim_folder(args.out)
-    with output_lock(args.out), tqdm(unit="run", disable=args.quiet) as bar:
-        claim_dir(args.out)
-
+    with output_lock(args.out), claimed_dir(args.out), tqdm(unit="run",
+                                                            disable=args.quiet) as bar:
         def finished(record):
             bar.write(describe_case(record))
             bar.update()
@@ -518,8 +515,8 @@ def _experiments(args) -> int:
         held.enter_context(output_lock(args.out))
         if report is not None:
             held.enter_context(output_lock(report))
+        held.enter_context(claimed_dir(args.out))
         bar = held.enter_context(tqdm(unit="run", disable=args.quiet))
-        claim_dir(args.out)
 
         def finished(record):
             bar.write(describe_case(record))

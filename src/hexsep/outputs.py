@@ -180,10 +180,27 @@ def claim_dir(path) -> Path:
     return path
 
 
-def write_marker(marker: Path) -> None:
-    from hexsep import __version__
+@contextlib.contextmanager
+def claimed_dir(path):
+    """:func:`claim_dir` for the time of the block; a folder it made is removed again when
+    the block raises before anything but the marker went into it (a study refused)."""
+    path = Path(path)
+    existed = path.exists()
+    claim_dir(path)
+    try:
+        yield path
+    except BaseException:
+        with contextlib.suppress(OSError):
+            if not existed and [p.name for p in path.iterdir()] == [MARKER]:
+                (path / MARKER).unlink()
+                path.rmdir()
+        raise
 
-    Path(marker).write_text(f"hexsep {__version__}\n")
+
+def write_marker(marker: Path) -> None:
+    import hexsep
+
+    Path(marker).write_text(f"hexsep {hexsep.__version__}\n")
 
 
 def check_output_dir(path, what: str, *, inputs=(), foreign_ok: bool = False) -> Path:
