@@ -386,3 +386,31 @@ def test_a_long_output_name_is_written_and_a_too_long_one_refused(tmp_path, log_
     too_long = tmp_path / ("r" * (limit + 1))
     assert separate(log_csv, too_long) == 2
     assert f"more than the {limit} the file system allows" in one_error(capsys)
+
+
+@pytest.mark.parametrize("same", [True, False])
+def test_experiments_report_beside_or_equal_to_out_and_its_failed_runs(tmp_path, capsys,
+                                                                       monkeypatch, same):
+    import hexsep.studies.experiments.run
+    from tests.test_experiments_study import result as made_result
+
+    def study(out_dir, **kwargs):  # what the study leaves in --out, one run failed
+        made = {**made_result(1.1), "failed": [{"key": "exp3/s0", "status": "failed",
+                                                "error": "RuntimeError: the wall fell"}]}
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        (Path(out_dir) / "experiments.json").write_text(json.dumps(made))
+        (Path(out_dir) / "REPORT.md").write_text("report")
+        return made
+
+    monkeypatch.setattr(hexsep.studies.experiments.run, "run_experiments", study)
+    out = tmp_path / "exp"
+    report = out if same else tmp_path / "report"
+    code = main(["experiments", "--seeds", "1", "--quiet", "--out", str(out), "--report",
+                 str(report)])
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert code == 1 and captured.err.splitlines() == [
+        "exp3/s0: failed: RuntimeError: the wall fell"]
+    assert f"wrote {report / 'REPORT.md'}" in captured.out
+    assert (report / "REPORT.md").is_file() and (report / "experiments.json").is_file()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
