@@ -325,9 +325,7 @@ def _add_bench(sub) -> None:
 def _bench(args) -> int:
     from hexsep.scenario import LoadScenario
     from hexsep.studies.bench.report import render
-    from hexsep.studies.bench.run import run_bench
-
-    from hexsep.studies.bench.run import MAX_FIT_REPEATS
+    from hexsep.studies.bench.run import MAX_FIT_REPEATS, run_bench
 
     # Refuse a bad scenario, option, output or baseline before timing anything (exit 2).
     if not 1 <= args.fit_repeats <= MAX_FIT_REPEATS:
@@ -498,9 +496,7 @@ def _experiments(args) -> int:
 
     from hexsep.studies.compare.run import describe_case
     from hexsep.studies.experiments.report import findings
-    from hexsep.studies.experiments.run import run_experiments, write_outputs
-
-    from hexsep.studies.experiments.run import check_options
+    from hexsep.studies.experiments.run import check_options, run_experiments, write_outputs
 
     check_options(seeds=args.seeds, methods=args.methods, jobs=args.jobs,
                   duration=args.duration)
