@@ -51,6 +51,20 @@ def nothing_built(monkeypatch):
     monkeypatch.setattr(hexsep.simulate, "MakeClosedLoop", refuse)
 
 
+@pytest.fixture
+def nothing_run(monkeypatch):
+    """Fails the test if a study starts its runs or the benchmark times anything."""
+    import hexsep.studies.bench.run
+    import hexsep.studies.runner
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a study or benchmark ran for bad input")
+
+    for name in ("local_futures", "dask_futures"):
+        monkeypatch.setattr(hexsep.studies.runner, name, refuse)
+    monkeypatch.setattr(hexsep.studies.bench.run, "collect", refuse)
+
+
 def simulate(tmp_path, *args):
     return main(["simulate", "--out", str(tmp_path / "out"), "--quiet", "--no-record",
                  "--no-plots", "--duration", "0.2", *args])
@@ -112,6 +126,20 @@ def one_error_line(capsys) -> str:
     ("{wall: {friction: 1.0e6}}", ["wall.friction 1e+06", "0 to 2"]),
     ("{trajectory: {hover_height: -5}}", ["trajectory.hover_height -5", "above the ground"]),
     ("{name: ../../x}", ["name '../../x'", "not a plain name"]),
+    # rates and steps that would schedule more events than a run may (before: hung or crawled)
+    ("{force_control: {period: 1.0e-7}}",
+     ["force_control.period 1e-07", "never seen", ">= 0.0025 s"]),
+    ("{trajectory: {slide_amplitude: 0.3, slide_step: 1.0e-9}}",
+     ["trajectory.slide_step 1e-09", "1.2e+09 slide targets", "100000 allowed", ">= 1.2e-05 m"]),
+    ("{trajectory: {gui_step: 1.0e-9}}",
+     ["trajectory.gui_step 1e-09", "approach steps", "100000 allowed", ">= 4.5e-06 m"]),
+    ("{trajectory: {gui_interval: 1.0e-9}}",
+     ["trajectory.gui_interval 1e-09", "clicks over the run", "100000 allowed"]),
+    ("{fan: {sample_period: 1.0e-9}}",
+     ["fan.sample_period 1e-09", "2e+08 updates", "2000000 allowed"]),
+    ("{fan: {outlet_speed: 1.0e6}}", ["fan.outlet_speed 1e+06 m/s", "at most 20 m/s"]),
+    ("{fan: {diameter: 50.0}}", ["fan.diameter 50 m", "at most 2 m"]),
+    ("{fan: {position: [-1.0e6, 4.4, 1.0]}}", ["fan.position", "within +-100 m"]),
 ])
 def test_bad_override_exits_2_with_one_line_before_building(
         tmp_path, capsys, nothing_built, override, expected):
@@ -136,19 +164,36 @@ def _bad_csv(tmp_path):
     (["separate", "LOG", "--seed", "-1"], ["--seed", "-1", "[0, 4294967295]"]),
     (["separate", "LOG", "--sample-period", "1e-7"], ["--sample-period 1e-07", "0.001 to 1 s"]),
     (["to-bag", "BADRUN", "BAG"], ["timeseries.csv", "BADRUN"]),
+    # a study whose runs end before the interaction (its figures are all over it)
+    (["compare", "--scenarios", "wind_45", "--seeds", "1", "--duration", "5"],
+     ["duration 5 s ends before the interaction phase of wind_45", "at the earliest 23 s",
+      "allowed: > 23 s"]),
+    (["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1", "--duration", "5"],
+     ["duration 5 s ends before the interaction phase of wind_45"]),
+    (["experiments", "--seeds", "1", "--duration", "20"],
+     ["--duration 20 s ends before the interaction phase of exp1", "at the earliest 39 s"]),
+    (["experiments", "--seeds", "0"], ["--seeds 0", "1 to 1000"]),
+    # the benchmark's options, checked before it times anything
+    (["bench", "--fit-repeats", "-3"], ["--fit-repeats -3", "1 to 1000"]),
+    (["bench", "--baseline", "EMPTY"], ["--baseline", "holds no hexsep source"]),
+    (["bench", "--out", "EMPTY"], ["--out", "a folder is there, a file is needed"]),
 ])
-def test_bad_command_line_values_exit_2_before_running(tmp_path, capsys, nothing_built, args,
-                                                      expected):
+def test_bad_command_line_values_exit_2_before_running(tmp_path, capsys, nothing_built,
+                                                      nothing_run, args, expected):
     from tests.test_logs import flight, write_csv
 
     t = np.arange(0.0, 40.0, 0.05)
     log = write_csv(tmp_path / "flight.csv", t, flight(t))
     bad_run = _bad_csv(tmp_path)
+    (tmp_path / "empty").mkdir()
     args = [str(log) if a == "LOG" else str(bad_run) if a == "BADRUN" else
-            str(tmp_path / "bag") if a == "BAG" else a for a in args]
+            str(tmp_path / "bag") if a == "BAG" else str(tmp_path / "empty") if a == "EMPTY"
+            else a for a in args]
     expected = [e.replace("BADRUN", str(bad_run)) for e in expected]
     out = tmp_path / "out"
-    extra = [] if args[0] == "to-bag" else ["--out", str(out), "--quiet"]
+    extra = ([] if args[0] == "to-bag" else ["--out", str(tmp_path / "bench.json")]
+             if args[0] == "bench" and "--out" not in args else [] if args[0] == "bench"
+             else ["--out", str(out), "--quiet"])
     assert main([*args, *extra]) == 2
     line = one_error_line(capsys)
     for text in expected:
@@ -423,6 +468,8 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
     out = tmp_path / "sweep"
     quick = ("{duration: 3.0}",)
     assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+    before = {p.name: p.read_bytes() for p in (out / "b").iterdir()}
+    key = sweep.finished_key(out / "b")
 
     def stops_half_way(scenario, *, out_dir, **kwargs):
         (Path(out_dir) / "timeseries.csv").write_text("t [s]\n0.0\n")  # a partial file
@@ -431,11 +478,14 @@ def test_a_run_stopped_half_way_is_not_taken_for_finished(tmp_path, short_scenar
     monkeypatch.setattr(hexsep.simulate, "Simulate", stops_half_way)
     assert sweep.run_scenario("b", out, overrides=quick, plots=False,
                               force=True)["status"] == "failed"
-    assert not (out / "b" / "summary.json").exists()
-    assert sweep.finished_key(out / "b") is None
+    # The run is staged: the partial file never reaches the folder, which keeps the earlier
+    # whole run (its own summary, series and key), and nothing else is left beside it.
+    assert {p.name: p.read_bytes() for p in (out / "b").iterdir()} == before
+    assert sweep.finished_key(out / "b") == key is not None
+    assert [p.name for p in out.iterdir()] == ["b"]
     monkeypatch.undo()
     monkeypatch.setenv("HEXSEP_SCENARIOS", str(short_scenarios))
-    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "done"
+    assert sweep.run_scenario("b", out, overrides=quick, plots=False)["status"] == "skipped"
 
 
 # A failed in-loop fit ------------------------------------------------------------------------
@@ -469,3 +519,81 @@ def test_a_failed_in_loop_fit_keeps_the_methods_that_do_not_need_it():
     error = s["F_obse"][interaction] - prio.mean(axis=0) - s["F_inte"][interaction]
     assert methods["hover_baseline"]["total"] == pytest.approx(
         np.sqrt(np.sum(np.mean(error**2, axis=0))), rel=1e-9)
+
+
+# --- studies end the way their runs did ------------------------------------------------------
+
+class _Done:
+    def __init__(self, record):
+        self.record = record
+
+    def result(self):
+        return self.record
+
+
+def _every_run_fails(monkeypatch):
+    import hexsep.studies.runner
+
+    def failing(jobs, calls, function=None):
+        for args, kwargs in calls:
+            yield args[0], _Done({"key": args[0], "name": kwargs.get("name", args[0]),
+                                  "seed": kwargs.get("seed", 0),
+                                  "seed_index": kwargs.get("seed_index", 0),
+                                  "out_dir": str(Path(args[1]) / args[0]), "status": "failed",
+                                  "wall_time": 0.0, "error": "RuntimeError: the wall fell"})
+
+    monkeypatch.setattr(hexsep.studies.runner, "local_futures", failing)
+
+
+def test_a_compare_whose_runs_all_fail_reports_them_and_exits_1(tmp_path, capsys,
+                                                                monkeypatch):
+    _every_run_fails(monkeypatch)
+    out = tmp_path / "cmp"
+    assert main(["compare", "--scenarios", "wind_45", "gust_45", "--seeds", "1", "--out",
+                 str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines() == [f"{name}/s0: failed: RuntimeError: the wall fell"
+                                for name in ("wind_45", "gust_45")]
+    assert (out / "REPORT.md").is_file() and (out / "compare.json").is_file()
+
+
+def test_the_ranking_of_a_study_without_a_finished_run_has_no_rank():
+    from hexsep.studies.compare.run import aggregate, ranking
+
+    rows = ranking(aggregate([], ["thesis", "lever_arm"]), ["thesis", "lever_arm"])
+    assert [(r["method"], r["rank"], r["same_as"]) for r in rows] == [
+        ("thesis", None, None), ("lever_arm", None, None)]
+
+
+@pytest.mark.parametrize("failures", [[], [{"scenario": "wind_45", "variant": "truth",
+                                            "seed": 0, "status": "failed",
+                                            "error": "RuntimeError: the wall fell"}]])
+def test_the_closed_loop_compare_ends_cleanly(tmp_path, capsys, monkeypatch, failures):
+    import hexsep.studies.force_control.run
+
+    def study(names, out, **options):
+        return {"rows": [], "failures": failures, "targets": [], "runs": []}
+
+    monkeypatch.setattr(hexsep.studies.force_control.run, "run_force_comparison", study)
+    code = main(["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1", "--out",
+                 str(tmp_path / "fc"), "--quiet"])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert code == (1 if failures else 0)
+    assert err.splitlines() == (["wind_45/truth/seed 0: failed: RuntimeError: the wall fell"]
+                                if failures else [])
+
+
+def test_a_closed_loop_compare_whose_runs_all_fail_reports_them_and_exits_1(tmp_path, capsys,
+                                                                            monkeypatch):
+    _every_run_fails(monkeypatch)
+    out = tmp_path / "fc"
+    assert main(["compare", "--closed-loop", "--scenarios", "wind_45", "--seeds", "1",
+                 "--methods", "thesis", "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert lines and all(line.startswith("wind_45/") and line.endswith(
+        ": failed: RuntimeError: the wall fell") for line in lines), err
+    assert "## Runs that did not finish" in (out / "REPORT.md").read_text()

@@ -142,6 +142,11 @@ def collect(
     if bad:
         raise ConfigError(f"unknown separation method(s) {bad}; known: "
                           f"{', '.join(sorted(ESTIMATORS))}")
+    from hexsep.validation import check_reaches_interaction
+
+    for name in present:  # the push-force figures are over the interaction
+        check_reaches_interaction(LoadScenario(name, overrides=[f"{{duration: {duration!r}}}"]
+                                               if duration else []), "duration")
     out_dir = Path(out_dir)
     all_calls, all_where = [], []
     for name in present:
@@ -243,7 +248,8 @@ def write_outputs(out_dir: str | Path, result: dict) -> None:
     from hexsep.studies.force_control.report import render
 
     out_dir = Path(out_dir)
-    result["figures"] = write_figures(result, out_dir)
+    # no finished run, no figure: the report lists the runs that did not finish
+    result["figures"] = write_figures(result, out_dir) if result["rows"] else []
     write_summary(out_dir / "force_compare.json", result)
     write_text(out_dir / "REPORT.md", render(result))
 
