@@ -414,3 +414,14 @@ def test_experiments_report_beside_or_equal_to_out_and_its_failed_runs(tmp_path,
     assert f"wrote {report / 'REPORT.md'}" in captured.out
     assert (report / "REPORT.md").is_file() and (report / "experiments.json").is_file()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_a_file_name_near_the_limit_is_written_whole(tmp_path):
+    """The temporary file beside a result must fit the name limit whenever the result's
+    own name does (a 254-character name: mkstemp's prefix and tail would add 14)."""
+    from hexsep.results import write_text
+
+    name = "a" * 250 + ".csv"
+    write_text(tmp_path / name, "t,F\n0,1\n")
+    assert (tmp_path / name).read_text() == "t,F\n0,1\n"
+    assert [p.name for p in tmp_path.iterdir()] == [name]  # no temporary left

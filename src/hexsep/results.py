@@ -55,9 +55,25 @@ def column_names() -> list[str]:
     return names
 
 
+def _temporary_prefix(path: Path) -> str:
+    """``.<name>.`` for the temporary file beside ``path``, or a hash of the name when that,
+    with mkstemp's 8 random characters and ``.tmp``, would not fit the file system's name
+    limit (a valid name near it must still be writable)."""
+    prefix = f".{path.name}."
+    try:
+        limit = os.pathconf(path.parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if len(prefix.encode()) + 12 <= limit:
+        return prefix
+    import hashlib
+
+    return f".{hashlib.sha256(path.name.encode()).hexdigest()[:16]}."
+
+
 def atomic_write(path: Path, write) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_temporary_prefix(path), suffix=".tmp")
     try:
         with os.fdopen(fd, "w", newline="") as f:
             write(f)
