@@ -48,7 +48,7 @@ def main() -> None:
         for start in args.starts:
             config = replace(phase_config(scenario), hover_start=start)
             runs = replay_methods(series, METHODS, seed=scenario.seed, config=config,
-                                  model=believed_model(scenario), p_BE=scenario.hexarotor.p_BE)
+                                  model=believed_model(scenario))
             cells, calibration = [], float("nan")
             for method in METHODS:
                 result = runs[method].replay

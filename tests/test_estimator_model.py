@@ -54,15 +54,189 @@ def test_every_estimator_runs_with_the_plant_parameter_objects_unbuildable(metho
     assert np.all(np.isfinite(inte))
 
 
+# The estimator section, never the plant, reaches the methods -------------------------------
+
+# An estimator section that differs from the plant's default in every field a method uses
+# (tilt_deg left 0: resolved to the design tilt, never the plant's).
+ESTIMATOR = {"p_BE": [0.0, 0.6, 0.0], "p_BCp": [0.0, 0.05, 0.02], "arm_length": 0.28,
+             "thrust_ratio": 1.1e-5, "moment_ratio": 1.7e-7, "air_density": 1.18,
+             "drag_area": [0.018, 0.022, 0.035], "rotor_drag": 2.1e-4,
+             "rotor_inflow_drag": 2.6e-4, "rotor_radius": 0.11, "induced_power_factor": 1.05,
+             "power_offset": [0.5, 0.0, -0.5, 1.0, 0.0, 0.3], "power_noise": 0.4,
+             "force_noise": 0.08, "mass": 2.4, "inertia": [0.06, 0.06, 0.11]}
+# A plant that differs from both in every field it shares with the estimator section.
+PLANT = ("{hexarotor: {rod_length: 0.45, tilt_deg: 43.0, mass: 2.6, inertia: [0.052, 0.05, "
+         "0.092], arm_length: 0.31, thrust_ratio: 0.98e-5, moment_ratio: 1.55e-7}, "
+         "aero: {air_density: 1.20, drag_area: [0.027, 0.026, 0.052], p_BCp: [0.0, 0.11, "
+         "0.0], rotor_drag: 1.8e-4, rotor_inflow_drag: 3.5e-4, rotor_radius: 0.118, "
+         "induced_power_factor: 1.12, power_offset: [1.0, -1.0, 2.0, 0.5, -1.5, 1.0], "
+         "power_noise: 0.55}}")
+# Each field a method uses, with the method whose output shows it and another value.
+USED = [("p_BE", "lever_arm", [0.0, 0.55, 0.0]), ("p_BE", "kalman", [0.0, 0.55, 0.0]),
+        ("p_BE", "aero_model", [0.0, 0.55, 0.0]), ("p_BE", "aero_ident", [0.0, 0.55, 0.0]),
+        ("p_BCp", "lever_arm", [0.0, 0.1, 0.0]), ("p_BCp", "kalman", [0.0, 0.1, 0.0]),
+        ("tilt_deg", "aero_model", 47.0), ("arm_length", "aero_model", 0.3),
+        ("thrust_ratio", "aero_model", 1.0e-5), ("moment_ratio", "aero_model", 1.6e-7),
+        ("air_density", "aero_model", 1.225), ("drag_area", "aero_model", [0.025, 0.025, 0.05]),
+        ("rotor_drag", "aero_model", 1.85e-4), ("rotor_inflow_drag", "aero_model", 3.6e-4),
+        ("rotor_radius", "aero_model", 0.116), ("induced_power_factor", "aero_model", 1.15),
+        ("power_offset", "aero_model", [1.5, -1.0, 2.5, 0.5, -2.0, 1.0]),
+        ("power_noise", "aero_model", 0.5), ("force_noise", "aero_ident", 1.0)]
+UNUSED = ["mass", "inertia"]  # stated in the section, used by no method yet
+
+
+def _section(**changes) -> str:
+    import json
+
+    return json.dumps({"estimator": {**ESTIMATOR, **changes}})
+
+
+def turning_mixture():
+    """A short wrench mixture (the contact at the 0.5 m tip) flown with a body rate and
+    velocity, so that every rotor's airflow, hence every believed power and drag field,
+    matters."""
+    from dataclasses import replace
+
+    records, _ = mixture_records(n_prio=120, n_cali=150, n_inte=80)
+    return [replace(r, w_B=0.3 * np.array([np.sin(0.7 * r.t), np.cos(0.5 * r.t), 0.5]),
+                    v_B=0.5 * np.array([np.sin(0.3 * r.t), 0.2, np.cos(0.4 * r.t)]),
+                    rotor_power=r.rotor_power + 3.0 * np.sin(0.9 * r.t + np.arange(6)))
+            for r in records]
+
+
+def method_outputs(method, model):
+    """Everything a method gives on records with a known answer (a turning wrench mixture;
+    for aero_ident also free flight in a force wind, then one contact sample): its
+    estimates and, for an identifying method, the identification report."""
+    import json
+
+    sets = [turning_mixture()]
+    if method == "aero_ident":
+        sets.append(free_flight_records(n=200, force_wind=0.5)[0])
+    out = []
+    for records in sets:
+        state, inte, aero = run_records(method, records, model=model)
+        ident = getattr(state.method, "ident", None) if state.method is not None else None
+        out.append((inte, aero, json.dumps(ident, sort_keys=True, default=str)))
+    return out
+
+
+def same(a, b) -> bool:
+    return all(np.array_equal(x[0], y[0], equal_nan=True)
+               and np.array_equal(x[1], y[1], equal_nan=True) and x[2] == y[2]
+               for x, y in zip(a, b, strict=True))
+
+
 @pytest.mark.parametrize("method", ["lever_arm", "kalman", "aero_model", "aero_ident"])
 def test_the_believed_model_reaches_the_method(method):
-    moved = EstimatorParams(p_BCp=[0.0, 0.2, 0.0], p_BE=[0.0, 0.6, 0.0], tilt_deg=47.0)
-    estimator = make_estimator(method, model=moved)
-    assert estimator.model is moved
-    assert make_estimator(method).model.tilt_deg == 45.0  # unresolved 0: the design tilt
-    if hasattr(estimator, "p_BCp"):
-        np.testing.assert_array_equal(estimator.p_BCp, [0.0, 0.2, 0.0])
-        np.testing.assert_array_equal(estimator.p_BE, [0.0, 0.6, 0.0])
+    """A plant that differs in every field changes nothing a method gives: the methods
+    follow the estimator section (tilt 0: the design tilt), whatever the plant is."""
+    from hexsep.scenario import LoadScenario, believed_model
+    from hexsep.separation.model import DESIGN_TILT_DEG
+
+    section = EstimatorParams(**ESTIMATOR, tilt_deg=DESIGN_TILT_DEG)
+    expected = method_outputs(method, section)
+    for plant in ([], [PLANT]):
+        s = LoadScenario("wind_45", overrides=[_section(), *plant])
+        believed = believed_model(s)
+        assert same(method_outputs(method, believed), expected), (method, plant)
+    # the exact reference copies the plant: with the changed plant it gives another output
+    exact = believed_model(LoadScenario("wind_45", overrides=[_section(), PLANT]), exact=True)
+    assert not same(method_outputs(method, exact), expected)
+
+
+@pytest.mark.parametrize("name, method, other", USED, ids=[f"{n}-{m}" for n, m, _ in USED])
+def test_every_believed_field_moves_the_method_that_uses_it(name, method, other):
+    """Each field the methods are said to use changes what the method gives: so the test
+    above, which finds the outputs unchanged under a changed plant, covers that field."""
+    from hexsep.separation.model import DESIGN_TILT_DEG
+
+    base = EstimatorParams(**ESTIMATOR, tilt_deg=DESIGN_TILT_DEG)
+    moved = EstimatorParams(**{**ESTIMATOR, "tilt_deg": DESIGN_TILT_DEG, name: other})
+    assert not same(method_outputs(method, moved), method_outputs(method, base))
+
+
+@pytest.mark.parametrize("name", UNUSED)
+def test_the_fields_no_method_uses_move_nothing(name):
+    """mass and inertia are stated but unused: if a method starts using one, add it to USED."""
+    from hexsep.separation.model import DESIGN_TILT_DEG
+
+    base = EstimatorParams(**ESTIMATOR, tilt_deg=DESIGN_TILT_DEG)
+    value = getattr(base, name)
+    other = value * 1.2 if isinstance(value, float) else [v * 1.2 for v in value]
+    moved = EstimatorParams(**{**ESTIMATOR, "tilt_deg": DESIGN_TILT_DEG, name: other})
+    for method in ["lever_arm", "kalman", "aero_model", "aero_ident"]:
+        assert same(method_outputs(method, moved), method_outputs(method, base)), method
+
+
+def test_the_believed_tool_tip_sets_the_lever_arms_split():
+    """The contact acts at the 0.5 m tip (the mixture's torques), the wind with no moment.
+    Across r = p_BE - p_BA, lever_arm reads F_c from the moment |r| x F_c: believing
+    p_BE = (0, 0.6, 0) m it reads 0.5 / 0.6 of the true x and z components, believing the
+    true 0.5 m it reads them whole."""
+    from hexsep.scenario import LoadScenario, believed_model
+
+    records, F_inte = mixture_records(torque_noise=1e-4)
+    inter = np.arange(len(records)) >= 500  # the mixture's interaction samples
+    for tip, ratio in [(0.6, 0.5 / 0.6), (0.5, 1.0)]:
+        s = LoadScenario("wind_45", overrides=[f"{{estimator: {{p_BE: [0.0, {tip}, 0.0]}}}}"])
+        _, inte, _ = run_records("lever_arm", records, model=believed_model(s))
+        for axis in (0, 2):
+            got = np.linalg.lstsq(F_inte[inter, axis:axis + 1], inte[inter, axis],
+                                  rcond=None)[0][0]
+            assert got == pytest.approx(ratio, abs=0.02), (tip, axis, got)
+
+
+# The loop, its summary and the benchmark's replays believe the estimator section ----------
+
+SHORT = ("{trajectory: {takeoff_duration: 3.0, hover_duration: 3.0, approach_duration: 2.0, "
+         "sinus1_duration: 4.0, sinus2_duration: 3.0, square_duration: 0.5}, "
+         "separation: {calibration_duration: 3.0, method: lever_arm}, "
+         "estimator: {p_BE: [0.0, 0.6, 0.0]}}")
+
+
+@pytest.fixture(scope="module")
+def tip_run(tmp_path_factory):
+    """A short closed loop whose plant's tip is at 0.5 m and whose methods believe 0.6 m."""
+    from hexsep.scenario import LoadScenario
+    from hexsep.simulate import Simulate
+
+    scenario = LoadScenario("wind_45", overrides=[SHORT])
+    out = tmp_path_factory.mktemp("tip") / "run"
+    result = Simulate(scenario, out_dir=out, plots=False)
+    return scenario, result, out
+
+
+def _replayed(series, scenario, method, p_BE):
+    from dataclasses import replace
+
+    from hexsep.scenario import believed_model
+    from hexsep.separation.phases import phase_config
+    from hexsep.separation.replay import method_errors, replay
+
+    model = replace(believed_model(scenario), p_BE=p_BE)
+    run = replay(series, method, seed=scenario.seed, config=phase_config(scenario), model=model)
+    return run.F_inte_hat, method_errors(series, run.F_inte_hat)["total"]
+
+
+def test_the_loop_its_summary_and_the_benchmark_believe_the_estimators_tool_tip(tip_run):
+    from hexsep.studies.compare.run import replay_errors
+
+    scenario, result, out = tip_run
+    assert float(scenario.hexarotor.p_BE[1]) == 0.5
+    series = result.series
+    believed, believed_total = _replayed(series, scenario, "lever_arm", [0.0, 0.6, 0.0])
+    plant, plant_total = _replayed(series, scenario, "lever_arm", [0.0, 0.5, 0.0])
+    assert abs(believed_total - plant_total) > 1e-3  # the two tips tell the runs apart
+    # in the loop: the block's estimate is the believed tip's replay
+    np.testing.assert_allclose(series["F_inte_hat"], believed, atol=1e-9)
+    # the summary's replays
+    for method in ("lever_arm", "kalman"):
+        total = _replayed(series, scenario, method, [0.0, 0.6, 0.0])[1]
+        assert result.summary["methods"][method]["total"] == pytest.approx(total, abs=1e-12)
+    # the benchmark's replays of the stored run
+    compared = replay_errors(out, ["lever_arm", "kalman"])["methods"]
+    assert compared["lever_arm"]["total"] == pytest.approx(believed_total, abs=1e-12)
 
 
 def test_the_default_mismatch_and_the_exact_model():
@@ -79,7 +253,7 @@ def test_the_default_mismatch_and_the_exact_model():
     assert math.isclose(believed.thrust_ratio / s.hexarotor.thrust_ratio, 1.05)
     assert (s.aero.induced_power_factor, believed.induced_power_factor) == (1.15, 1.0)
     assert math.isclose(believed.power_noise / s.aero.power_noise, 0.7)
-    assert believed.tilt_deg == s.controller_tilt_deg
+    assert believed.tilt_deg == 45.0  # unset: the design tilt (the plant's too, here)
     assert exact.drag_area == s.aero.drag_area and exact.power_offset == s.aero.power_offset
     # model_error: the methods believe the controller's 47 deg, the exact model the plant's 45
     m = LoadScenario("model_error")

@@ -235,10 +235,12 @@ def test_kalman_reports_its_nis_and_the_air_memory():
 
 @pytest.mark.parametrize("method", ["lever_arm", "kalman"])
 def test_an_unknown_contact_point_is_a_named_error(method):
+    from hexsep.separation.model import EstimatorParams
+
     with pytest.raises(ValueError, match=r"p_BE \(the contact point\) must be 3 finite"):
-        make_estimator(method, p_BE=[0.0, np.nan, 0.0])
+        make_estimator(method, model=EstimatorParams(p_BE=[0.0, np.nan, 0.0]))
     with pytest.raises(ValueError, match=r"p_BCp \(the centre of pressure\)"):
-        make_estimator(method, p_BCp=[0.0, 0.1])
+        make_estimator(method, model=EstimatorParams(p_BCp=[0.0, 0.1]))
 
 
 @pytest.mark.parametrize("method", ["lever_arm", "filter_bank", "kalman"])

@@ -238,10 +238,11 @@ def _add_separate(sub) -> None:
     p.add_argument("--world", choices=["enu", "ned"], default="enu",
                    help="world frame of the log's pose (default enu, hexsep's; ned: PX4's)")
     p.add_argument("--set", action="append", default=[], metavar="YAML",
-                   help="vehicle geometry, e.g. '{hexarotor: {rod_length: 0.8}}' (the tool "
-                        "offset the physics methods use)")
+                   help="what the methods believe about the vehicle, e.g. '{estimator: {p_BE: "
+                        "[0, 0.8, 0]}}' (the estimator section; repeatable, later ones win)")
     p.add_argument("--scenario-file", type=Path,
-                   help="a scenario YAML file: its hexarotor.rod_length is used")
+                   help="a scenario YAML file: the methods believe its estimator section, as "
+                        "in the loop")
     p.add_argument("--bag-out", action="store_true",
                    help="bag input: also write separated_bag/ with WrenchStamped estimates")
     p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
@@ -251,12 +252,12 @@ def _add_separate(sub) -> None:
 def _separate(args) -> int:
     from hexsep.logs import separate_log
     from hexsep.logs.fields import COLUMN_FIELDS, TOPIC_FIELDS, parse_map
-    from hexsep.logs.geometry import tool_offset
+    from hexsep.logs.geometry import log_believed_model
     from hexsep.logs.ulog_log import ULOG_FIELDS
 
     mapping = parse_map(args.map, {**COLUMN_FIELDS, **TOPIC_FIELDS, **ULOG_FIELDS})
     out = args.out or Path("results") / "separate" / (args.log.stem or args.log.name)
-    p_BE = tool_offset(args.set, args.scenario_file)
+    model = log_believed_model(args.set, args.scenario_file)
     result = separate_log(
         args.log, out=out, format=args.format, methods=args.method, phases=args.phases,
         mapping=mapping, sample_period=args.sample_period, seed=args.seed,
@@ -264,7 +265,7 @@ def _separate(args) -> int:
         contact_threshold=args.contact_threshold, max_gap=args.max_gap,
         write_bag=args.bag_out, plots=not args.no_plots, progress=not args.quiet,
         delimiter=args.delimiter, decimal=args.decimal, time_unit=args.time_unit,
-        sort=args.sort, frame=args.frame, world=args.world, p_BE=p_BE)
+        sort=args.sort, frame=args.frame, world=args.world, model=model)
     s = result.summary
     p = s["phases"]
     wrench = s["signals"]["F_obse"]

@@ -226,7 +226,7 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     sp = s.separation
     separator = builder.AddNamedSystem(
         "separator", DisturbanceSeparator(method=sp.method, seed=s.seed, config=phase_config(s),
-                                          model=believed_model(s), p_BE=s.hexarotor.p_BE))
+                                          model=believed_model(s)))
     oracle = builder.AddNamedSystem(
         "oracle", ObserverOracle(gain=s.observer.gain[3:], period=period))
     sensor = builder.AddNamedSystem(

@@ -34,7 +34,11 @@ from hexsep.params import (
     validate_wall_air,
     validate_wind,
 )
-from hexsep.separation.model import EstimatorParams, validate_estimator_params
+from hexsep.separation.model import (
+    DESIGN_TILT_DEG,
+    EstimatorParams,
+    validate_estimator_params,
+)
 from hexsep.separation.phases import SAMPLE_PERIOD
 from hexsep.validation import check_plant_config
 
@@ -157,7 +161,10 @@ class Scenario:
     description: str = ""
     seed: int = 0  # seeds the wind noise and FastICA
     duration: float = 0.0  # [s] simulated time; 0 means the whole trajectory
-    model_tilt_deg: float = 0.0  # [deg] tilt the controller/observer assume; 0 means the plant's
+    # [deg] the rotor tilt the controller and observer are configured with; 0: the plant's
+    # (a vehicle whose firmware has its airframe's tilt). The separation methods never take
+    # the plant's: theirs is estimator.tilt_deg (0: this field when set, else the design 45).
+    model_tilt_deg: float = 0.0
     # 5 ms "lagged" (SAP), in every Drake 1.51..1.58; the controller, observer and rotors
     # keep their own period (controller.period, 2.5 ms). docs/performance.md: what this
     # trades against the former 2 ms TAMSI.
@@ -257,10 +264,41 @@ def LoadScenario(
     scenario = _load_yaml(None, str(path), Scenario(name=path.stem), f"scenario file {path}")
     if scenario.name == "unnamed":
         scenario.name = path.stem
+    given = _estimator_fields(path.read_text(), f"scenario file {path}")
     for snippet in overrides:
         scenario = _load_yaml(snippet, None, scenario, f"override {snippet!r}")
+        given |= _estimator_fields(snippet, f"override {snippet!r}")
+    check_exact_estimator(scenario, given)
     ValidateScenario(scenario)
     return scenario
+
+
+EXACT_KEEPS = ("exact", "force_noise")
+"""The estimator fields ``exact: true`` keeps as given: the rest it takes from the plant."""
+
+
+def _estimator_fields(text: str, what: str) -> set[str]:
+    """The names a YAML document gives under ``estimator:`` (already checked against the
+    schema by :func:`_load_yaml`)."""
+    import yaml
+
+    data = yaml.safe_load(text)
+    section = data.get("estimator") if isinstance(data, dict) else None
+    return set(section) if isinstance(section, dict) else set()
+
+
+def check_exact_estimator(s: Scenario, given: set[str]) -> None:
+    """Raises ConfigError if ``estimator.exact`` is true and a document also gave a field
+    that the exact model replaces by the plant's (it would be dropped silently)."""
+    if not s.estimator.exact:
+        return
+    dropped = sorted(given - set(EXACT_KEEPS))
+    if dropped:
+        name = dropped[0]
+        raise ConfigError(
+            f"estimator.{name}: given as {getattr(s.estimator, name)!r} with estimator.exact: "
+            f"true, which takes every believed field from the plant; with exact: true only "
+            f"{', '.join(EXACT_KEEPS)} may be given (or set exact: false to state the field)")
 
 
 def ValidateScenario(s: Scenario) -> None:
@@ -345,9 +383,12 @@ def ValidateScenario(s: Scenario) -> None:
 
 
 def believed_model(s: Scenario, *, exact: bool | None = None) -> EstimatorParams:
-    """The model the separation methods of ``s`` get: ``s.estimator`` with ``tilt_deg`` 0
-    resolved to the controller's tilt; with ``exact`` (default ``s.estimator.exact``) every
-    field replaced by the plant's own value (the exact-model reference, never the headline).
+    """The model the separation methods of ``s`` get: ``s.estimator``, every field as the
+    section gives it (never the plant's), with ``tilt_deg`` 0 resolved to the tilt the
+    vehicle's controller is configured with (``model_tilt_deg``) or, when that is unset too,
+    the design tilt DESIGN_TILT_DEG: never the plant's ``hexarotor.tilt_deg``. With ``exact``
+    (default ``s.estimator.exact``) every field replaced by the plant's own value (the
+    exact-model reference, never the headline), ``force_noise`` kept.
     """
     import copy
 
@@ -355,7 +396,7 @@ def believed_model(s: Scenario, *, exact: bool | None = None) -> EstimatorParams
     if not exact:
         model = copy.deepcopy(s.estimator)
         if not model.tilt_deg:
-            model.tilt_deg = s.controller_tilt_deg
+            model.tilt_deg = s.model_tilt_deg or DESIGN_TILT_DEG
         return model
     h, a = s.hexarotor, s.aero
     return EstimatorParams(
@@ -367,6 +408,32 @@ def believed_model(s: Scenario, *, exact: bool | None = None) -> EstimatorParams
         induced_power_factor=a.induced_power_factor, power_offset=list(a.power_offset),
         power_noise=a.power_noise if a.power_noise > 0 else 1e-3,
         force_noise=s.estimator.force_noise)
+
+
+def LoadBelievedModel(
+    filename: str | Path | None = None, *, overrides: list[str] | tuple[str, ...] = (),
+) -> EstimatorParams:
+    """What the separation methods believe about a logged vehicle, as the loop would:
+    :func:`believed_model` of the scenario file (loaded and validated whole, by
+    :func:`LoadScenario`) with ``overrides`` applied; without a file, of the default
+    scenario's estimator section with the overrides (``exact: true`` then refused: a log's
+    plant is known only from a scenario file). Raises ConfigError naming the field.
+    """
+    if filename is not None:
+        return believed_model(LoadScenario(filename=filename, overrides=overrides))
+    s, given = Scenario(), set()
+    for snippet in overrides:
+        s = _load_yaml(snippet, None, s, f"override {snippet!r}")
+        given |= _estimator_fields(snippet, f"override {snippet!r}")
+    if s.estimator.exact:
+        raise ConfigError("estimator.exact: true takes the plant's values, which a log has only "
+                          "from a scenario file: give --scenario-file F (its hexarotor and aero "
+                          "sections), or the believed fields themselves")
+    try:
+        validate_estimator_params(s.estimator)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    return believed_model(s)
 
 
 def _check_wind_noise_samples(s: Scenario) -> None:

@@ -142,8 +142,7 @@ def plant_equivalents(scenario: Scenario) -> dict:
 
 def _compare_methods(scenario: Scenario, series: dict) -> dict:
     out = compare_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
-                          config=phase_config(scenario), model=believed_model(scenario),
-                          p_BE=scenario.hexarotor.p_BE)
+                          config=phase_config(scenario), model=believed_model(scenario))
     for entry in out.values():
         if isinstance(entry.get("identification"), dict):
             entry["identification"]["plant"] = plant_equivalents(scenario)

@@ -1,22 +1,19 @@
-"""The vehicle geometry a log's physics methods need, from ``--set`` / ``--scenario-file``.
+"""What a log's methods believe about its vehicle, from ``--set`` / ``--scenario-file``.
 
-The physics methods (lever_arm, kalman, aero_model) need the tool tip E in B, p_BE =
-(0, rod_length, 0) m with the tool along +y. For a log it comes from the same YAML the loop
-takes (``--set '{hexarotor: {rod_length: 0.8}}'`` or a scenario file's ``hexarotor``), read
-without Drake; none given keeps the nominal rod (0.5 m).
+The methods believe the estimator section of a scenario, never its plant, in the loop and
+on a log alike (docs/methods.md, "What the methods believe"): the physics methods'
+tool tip is ``estimator.p_BE`` (0.5 m along +y unless the section says otherwise). For a
+log it comes from the same YAML the loop takes: a scenario file's ``estimator:`` section
+(the file is checked whole, as the loop checks it; ``exact: true`` takes its plant's
+values), then ``--set '{estimator: {p_BE: [0, 0.8, 0]}}'`` snippets (later ones win; a log's
+``--set`` holds only the estimator section). None given keeps the stated default mismatch.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-import numpy as np
-
 from hexsep.errors import ConfigError
-
-MAX_ROD_LENGTH = 5.0
-"""[m] longest tool rod accepted."""
 
 
 def _document(text: str, what: str):
@@ -30,47 +27,36 @@ def _document(text: str, what: str):
     except yaml.YAMLError as e:
         raise ConfigError(f"{what}: not valid YAML ({' '.join(str(e).split())})") from None
     if data is None:
-        raise ConfigError(f"{what}: empty; write a mapping like '{{hexarotor: {{rod_length: "
-                          "0.8}}'")
+        raise ConfigError(f"{what}: empty; write a mapping like '{{estimator: {{p_BE: "
+                          "[0, 0.8, 0]}}'")
     if not isinstance(data, dict):
         raise ConfigError(f"{what}: the document must be a mapping, got {data!r}")
     return data
 
 
-def tool_offset(overrides=(), scenario_file: str | Path | None = None) -> np.ndarray | None:
-    """p_BE [m] of the overrides and scenario file (later ones win), None if none gives it.
+def log_believed_model(overrides=(), scenario_file: str | Path | None = None):
+    """The :class:`~hexsep.separation.model.EstimatorParams` a log's methods believe (the
+    scenario file's estimator section, then the overrides), None if neither is given.
 
-    A ``--set`` for a log may only hold ``hexarotor.rod_length``; a scenario file may hold
-    anything (only its rod is read).
+    A ``--set`` for a log may only hold ``estimator``; a scenario file may hold anything (it
+    is validated as a scenario; the methods get its estimator section only).
     """
-    documents = []
+    overrides = list(overrides)
+    if scenario_file is None and not overrides:
+        return None
+    for text in overrides:
+        what = f"override {text!r}"
+        extra = [k for k in _document(text, what) if k != "estimator"]
+        if extra:
+            hint = (" (the plant's rod: the methods believe estimator.p_BE, e.g. "
+                    "'{estimator: {p_BE: [0, 0.8, 0]}}')" if extra[0] == "hexarotor" else "")
+            raise ConfigError(f"{what}: {extra[0]} does not apply to a log{hint}; allowed: "
+                              "estimator")
+    from hexsep.scenario import LoadBelievedModel
+
     if scenario_file is not None:
         try:
-            text = Path(scenario_file).read_text()
+            Path(scenario_file).read_text()
         except (OSError, UnicodeDecodeError) as e:
             raise ConfigError(f"--scenario-file {scenario_file}: cannot be read: {e}") from None
-        documents.append((text, f"scenario file {scenario_file}", False))
-    documents.extend((text, f"override {text!r}", True) for text in overrides)
-    rod = None
-    for text, what, strict in documents:
-        data = _document(text, what)
-        if strict:
-            extra = [k for k in data if k != "hexarotor"] + [
-                f"hexarotor.{k}" for k in (data.get("hexarotor") or {})
-                if isinstance(data.get("hexarotor"), dict) and k != "rod_length"]
-            if extra:
-                raise ConfigError(f"{what}: {extra[0]} does not apply to a log; allowed: "
-                                  "hexarotor.rod_length")
-        hexarotor = data.get("hexarotor")
-        if hexarotor is None:
-            continue
-        if not isinstance(hexarotor, dict):
-            raise ConfigError(f"{what}: hexarotor must be a mapping, got {hexarotor!r}")
-        if "rod_length" in hexarotor:
-            value = hexarotor["rod_length"]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                    math.isfinite(value) and 0 < value <= MAX_ROD_LENGTH):
-                raise ConfigError(f"{what}: hexarotor.rod_length must be a number in (0, "
-                                  f"{MAX_ROD_LENGTH:g}] m, got {value!r}")
-            rod = float(value)
-    return None if rod is None else np.array([0.0, rod, 0.0])
+    return LoadBelievedModel(scenario_file, overrides=overrides)

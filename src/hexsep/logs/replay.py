@@ -19,6 +19,7 @@ import numpy as np
 from hexsep.logs.bag_writer import quaternion_from_rpy
 from hexsep.logs.phases import PhasePlan
 from hexsep.separation import replay as core
+from hexsep.separation.model import EstimatorParams
 from hexsep.separation.phases import SAMPLE_PERIOD, PhaseConfig
 
 
@@ -60,9 +61,11 @@ def phase_config_of(plan: PhasePlan, t: np.ndarray, sample_period: float) -> Pha
 
 def replay_methods(
     series: dict, methods: list[str], *, seed: int, phases: PhasePlan,
-    sample_period: float = SAMPLE_PERIOD, p_BE=None,
+    sample_period: float = SAMPLE_PERIOD, model: EstimatorParams | None = None,
 ) -> dict[str, MethodReplay]:
-    """Each method's F_inte_hat over the whole series, in the plan's phases.
+    """Each method's F_inte_hat over the whole series, in the plan's phases, every method
+    believing ``model`` (the estimator section of ``--scenario-file`` / ``--set``,
+    :func:`hexsep.logs.geometry.log_believed_model`; None: the stated default mismatch).
 
     ``series`` has ``t`` [s] and ``F_obse`` (n, 3) [N, in B], and whatever other signals the
     log carries. Before interaction F_inte_hat = F_obse, as in the loop. A method that cannot
@@ -73,7 +76,7 @@ def replay_methods(
     interaction = np.arange(len(series["t"])) >= phases.interaction
     results = {}
     for method, run in core.replay_methods(records, methods, seed=seed, config=config,
-                                           p_BE=p_BE).items():
+                                           model=model).items():
         if run.replay is None:
             results[method] = MethodReplay(None, error=run.error)
             continue

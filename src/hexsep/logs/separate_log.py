@@ -33,6 +33,7 @@ from hexsep.metrics import rmse
 from hexsep.outputs import check_output_dir, file_sizes, output_lock, staged_dir
 from hexsep.results import atomic_write, write_summary
 from hexsep.separation import ESTIMATORS
+from hexsep.separation.model import EstimatorParams, model_summary, resolved_tilt
 from hexsep.separation.phases import INTERACTION, SAMPLE_PERIOD
 from hexsep.separation.replay import BASELINE, separation_windows
 
@@ -228,7 +229,8 @@ def separate_log(
     calibration_duration: float = 15.0, contact_threshold: float = 1.0, max_gap: float = 0.5,
     write_bag: bool = False, plots: bool = True, progress: bool = False,
     delimiter: str | None = None, decimal: str = ".", time_unit: str | None = None,
-    sort: bool = False, frame: str = "flu", world: str = "enu", p_BE=None,
+    sort: bool = False, frame: str = "flu", world: str = "enu",
+    model: EstimatorParams | None = None,
 ) -> LogResult:
     """Separates the observed force of a flight log with every method in ``methods``.
 
@@ -237,8 +239,9 @@ def separate_log(
     ``write_bag`` (bag input only) ``separated_bag/``. ``delimiter``, ``decimal`` and
     ``time_unit`` read a CSV's dialect, ``sort`` puts samples out of time order in order;
     ``frame`` (flu, frd) and ``world`` (enu, ned) say the log's frames, converted to hexsep's
-    (:mod:`hexsep.logs.frames`); ``p_BE`` [m] is the tool tip in B the physics methods use
-    (default: the nominal rod). Raises ConfigError, before writing anything, for any bad
+    (:mod:`hexsep.logs.frames`); ``model`` is what every method believes about the vehicle
+    (the estimator section of ``--scenario-file`` / ``--set``, its tool tip p_BE included;
+    None: the stated default mismatch of :class:`EstimatorParams`). Raises ConfigError, before writing anything, for any bad
     option or log.
     """
     wall_start = time.perf_counter()
@@ -275,7 +278,7 @@ def separate_log(
         plan = given_phases(s["t"], times, sample_period)
     series = {**s, "phase": plan.phase_column(len(s["t"]))}
     replays = replay_methods(series, methods, seed=seed, phases=plan,
-                             sample_period=sample_period, p_BE=p_BE)
+                             sample_period=sample_period, model=model)
     fitted = [m for m in methods if replays[m].F_inte_hat is not None]
     if not fitted:
         raise ConfigError("no method could separate this log: " + "; ".join(
@@ -287,7 +290,7 @@ def separate_log(
         series[f"F_inte_hat_{m}"] = replays[m].F_inte_hat
     options = {"methods": methods, "phases": phases, "map": dict(mapping or {}), "seed": seed,
                "frame": frame, "world": world, "sort": sort, "time_unit": time_unit,
-               "p_BE": None if p_BE is None else [float(v) for v in p_BE],
+               "estimator": model_summary(resolved_tilt(model or EstimatorParams())),
                "hover_start": hover_start, "calibration_duration": calibration_duration,
                "contact_threshold": contact_threshold, "max_gap": max_gap}
     summary = _summary(signals, plan, series, replays, primary, options)

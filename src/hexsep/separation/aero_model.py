@@ -224,15 +224,14 @@ class AeroModelEstimator(CalibrationFitEstimator):
     reads = ("F", "tau", "rotor_speeds", "q_WB", "w_B", "v_B", "rotor_power")
 
     def __init__(self, *, seed: int = 0, model: EstimatorParams | None = None,
-                 power_noise: float | None = None, p_BE=None,
+                 power_noise: float | None = None,
                  wind_bank: WalkBank | None = None) -> None:
         super().__init__(seed=seed, model=model)
         if wind_bank is not None and not isinstance(wind_bank, WalkBank):
             raise ValueError(f"{self.name} wind_bank must be a WalkBank (rates [m/s] per sample "
                              f"and a stay probability), got {wind_bank!r}")
         self.wind_bank = wind_bank or WalkBank(WIND_LEVELS, WIND_STAY)
-        # the tool tip: a given one (a log's vehicle) wins over the believed model's
-        self.p_BE = np.asarray(self.model.p_BE if p_BE is None else p_BE, dtype=float)
+        self.p_BE = np.asarray(self.model.p_BE, dtype=float)  # the believed tool tip
         self.power_model = PowerModel(self.model)
         self.drag_model = make_aero_model(self.model, self.model)  # duck-typed: the belief
         sigma = self.model.power_noise if power_noise is None else power_noise
@@ -466,10 +465,10 @@ class AeroIdentEstimator(AeroModelEstimator):
     """
 
     def __init__(self, *, seed: int = 0, model: EstimatorParams | None = None,
-                 power_noise: float | None = None, p_BE=None,
+                 power_noise: float | None = None,
                  wind_bank: WalkBank | None = None,
                  ident_wind_bank: WalkBank | None = None) -> None:
-        super().__init__(seed=seed, model=model, power_noise=power_noise, p_BE=p_BE,
+        super().__init__(seed=seed, model=model, power_noise=power_noise,
                          wind_bank=wind_bank)
         if ident_wind_bank is not None and not isinstance(ident_wind_bank, WalkBank):
             raise ValueError(f"aero_ident ident_wind_bank must be a WalkBank (rates [m/s] per "

@@ -108,13 +108,11 @@ class KalmanEstimator(CalibrationFitEstimator):
     channels = "wrench"
     reads = ("F", "tau")
 
-    def __init__(self, *, seed: int = 0, model=None, p_BE=None, p_BCp=None) -> None:
+    def __init__(self, *, seed: int = 0, model=None) -> None:
         super().__init__(seed=seed, model=model)
-        # Given points win; otherwise the believed model's tool tip and centre of pressure.
-        self.p_BE = check_point("p_BE (the contact point)",
-                                self.model.p_BE if p_BE is None else p_BE)
-        self.p_BCp = check_point("p_BCp (the centre of pressure)",
-                                 self.model.p_BCp if p_BCp is None else p_BCp)
+        # The believed model's tool tip and centre of pressure (the estimator section).
+        self.p_BE = check_point("estimator.p_BE (the contact point)", self.model.p_BE)
+        self.p_BCp = check_point("estimator.p_BCp (the centre of pressure)", self.model.p_BCp)
 
     def fit(self, prio, cali) -> KalmanFit:
         hover = hover_figures(prio, self.p_BCp)

@@ -1,8 +1,9 @@
 """``lever_arm``: the interaction force from the torque it must make at the tip.
 
-The contact acts at the tip E (p_BE = (0, 0.5, 0) m, the controller's rod), the air at its
-point of action A (the nominal centre of pressure, p_BCp = (0, 0.1, 0) m, refined on the
-hover window). On deviations from the hover means (:mod:`hexsep.separation.physics`):
+The contact acts at the tip E (p_BE, the estimator section's believed tool tip, by default
+(0, 0.5, 0) m), the air at its point of action A (the believed centre of pressure p_BCp,
+refined on the hover window). On deviations from the hover means
+(:mod:`hexsep.separation.physics`):
 
     dF = F_c + dF_a,    dtau = p_BE x F_c + p_BA x dF_a + n,    n ~ N(0, R_tau)
     => y = dtau - p_BA x dF = [p_BE - p_BA]x F_c + n.
@@ -65,14 +66,12 @@ class LeverArmEstimator(CalibrationFitEstimator):
     channels = "wrench"
     reads = ("F", "tau")
 
-    def __init__(self, *, seed: int = 0, model=None, p_BE=None, p_BCp=None,
+    def __init__(self, *, seed: int = 0, model=None,
                  point_prior_std: float = POINT_PRIOR_STD) -> None:
         super().__init__(seed=seed, model=model)
-        # Given points win; otherwise the believed model's tool tip and centre of pressure.
-        self.p_BE = check_point("p_BE (the contact point)",
-                                self.model.p_BE if p_BE is None else p_BE)
-        self.p_BCp = check_point("p_BCp (the centre of pressure)",
-                                 self.model.p_BCp if p_BCp is None else p_BCp)
+        # The believed model's tool tip and centre of pressure (the estimator section).
+        self.p_BE = check_point("estimator.p_BE (the contact point)", self.model.p_BE)
+        self.p_BCp = check_point("estimator.p_BCp (the centre of pressure)", self.model.p_BCp)
         if not (np.isfinite(point_prior_std) and point_prior_std > 0):
             raise ValueError(f"point_prior_std must be a positive number [m], "
                              f"got {point_prior_std!r}")

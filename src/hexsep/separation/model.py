@@ -7,9 +7,11 @@ numbers is an inverse crime (SPEC §3.9). ``tests/test_estimator_model.py`` fail
 of ``hexsep.separation`` imports a plant parameter object.
 
 The defaults are a stated, realistic mismatch against the plant's defaults (docs/methods.md,
-"What the methods believe"): where each figure comes from is on its line. ``exact: true``
-replaces every field by the plant's own value (:func:`hexsep.scenario.believed_model`): the
-exact-model reference reported beside the headline, never as it.
+"What the methods believe"): where each figure comes from is on its line. No field follows
+the plant: changing the plant (its rod, tilt, drag, ...) leaves what the methods believe as
+the section says. ``exact: true`` replaces every field but ``force_noise`` by the plant's own
+value (:func:`hexsep.scenario.believed_model`): the exact-model reference reported beside the
+headline, never as it; a section that gives another field beside ``exact: true`` is refused.
 
 Units on every field; lists so that Drake's ``yaml_load_typed`` reads the section.
 """
@@ -31,7 +33,9 @@ class EstimatorParams:
     mass: float = 2.5  # [kg]
     inertia: list[float] = field(default_factory=lambda: [0.055, 0.055, 0.1])  # diag [kg m^2]
     arm_length: float = 0.30  # [m] CoM to each rotor centre (CAD: exact)
-    tilt_deg: float = 0.0  # [deg] rotor tilt; 0 = the controller's (model_tilt_deg or plant)
+    # [deg] rotor tilt; 0 = the tilt the controller is configured with (the scenario's
+    # model_tilt_deg) or, unset too, DESIGN_TILT_DEG: never the plant's hexarotor.tilt_deg.
+    tilt_deg: float = 0.0
     # Propeller datasheet / static thrust stand: k_f to ~5 % (the plant's 1.0e-5).
     thrust_ratio: float = 1.05e-5  # k_f [N/(rad/s)^2]
     moment_ratio: float = 1.6e-7  # k_m [N m/(rad/s)^2], sets the believed profile power
@@ -64,8 +68,8 @@ class EstimatorParams:
 
 
 DESIGN_TILT_DEG = 45.0
-"""[deg] the rotor tilt of the design (the controller's unless a scenario says otherwise):
-what ``tilt_deg: 0`` means where no scenario resolves it (a log replayed without one)."""
+"""[deg] the rotor tilt of the design: what ``tilt_deg: 0`` means when the scenario
+configures no controller tilt (``model_tilt_deg``), or no scenario resolves it (a log)."""
 
 
 def resolved_tilt(p: EstimatorParams) -> EstimatorParams:
@@ -104,7 +108,7 @@ def validate_estimator_params(p: EstimatorParams) -> None:
             raise _bad(name, value, "a finite number >= 0")
     if not (_is_number(p.tilt_deg) and math.isfinite(p.tilt_deg)
             and (p.tilt_deg == 0 or 0 < p.tilt_deg < 90)):
-        raise _bad("tilt_deg", p.tilt_deg, "0 (the controller's tilt) or in (0, 90) deg")
+        raise _bad("tilt_deg", p.tilt_deg, "0 (the configured or design tilt) or in (0, 90) deg")
     if not (_is_number(p.induced_power_factor) and math.isfinite(p.induced_power_factor)
             and 0.5 <= p.induced_power_factor <= 2.0):
         raise _bad("induced_power_factor", p.induced_power_factor, "a number in [0.5, 2]")

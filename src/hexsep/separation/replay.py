@@ -52,16 +52,15 @@ class MethodReplay:
 
 
 def replay(series: dict, method: str, *, seed: int, config: PhaseConfig,
-           model: EstimatorParams | None = None, p_BE=None) -> Replay:
+           model: EstimatorParams | None = None) -> Replay:
     """Feeds the logged samples of ``series`` through ``method``, one record at a time.
 
     ``series`` is the dict of :func:`hexsep.simulate.collect_series` or
     :func:`hexsep.results.read_series`; ``seed`` the run's seed (FastICA's random state);
     ``model`` what the method believes (:func:`hexsep.scenario.believed_model`; default the
-    stated mismatch of :class:`EstimatorParams`); ``p_BE`` the vehicle's tool tip in B
-    (None: the believed model's).
+    stated mismatch of :class:`EstimatorParams`), the tool tip p_BE included.
     """
-    estimator = make_estimator(method, seed=seed, model=model, p_BE=p_BE)
+    estimator = make_estimator(method, seed=seed, model=model)
     state = initial_separator_state(estimator)
     t = np.asarray(series["t"], dtype=float)
     n = len(t)
@@ -86,15 +85,14 @@ def replay(series: dict, method: str, *, seed: int, config: PhaseConfig,
 
 
 def replay_methods(series: dict, methods: list[str], *, seed: int, config: PhaseConfig,
-                   model: EstimatorParams | None = None, p_BE=None
-                   ) -> dict[str, MethodReplay]:
+                   model: EstimatorParams | None = None) -> dict[str, MethodReplay]:
     """Each method of ``methods`` replayed on ``series``; a fit that raises one of
     :data:`hexsep.errors.FIT_ERRORS` becomes that method's ``error``, the others go on."""
     results = {}
     for method in methods:
         try:
             results[method] = MethodReplay(replay(series, method, seed=seed, config=config,
-                                                  model=model, p_BE=p_BE))
+                                                  model=model))
         except FIT_ERRORS as e:
             results[method] = MethodReplay(None, f"{type(e).__name__}: {e}")
     return results
@@ -132,13 +130,13 @@ def method_errors(series: dict, F_inte_hat: np.ndarray) -> dict:
 
 
 def compare_methods(series: dict, methods: list[str], *, seed: int, config: PhaseConfig,
-                    model: EstimatorParams | None = None, p_BE=None) -> dict:
+                    model: EstimatorParams | None = None) -> dict:
     """State-3 errors of each method replayed on a run: {method: errors or {"error": ...}}.
 
     Errors as :func:`method_errors`, plus ``bad_samples`` and ``failure``.
     """
     results = {}
-    runs = replay_methods(series, methods, seed=seed, config=config, model=model, p_BE=p_BE)
+    runs = replay_methods(series, methods, seed=seed, config=config, model=model)
     for method, run in runs.items():
         if run.replay is None:
             results[method] = {"error": run.error}

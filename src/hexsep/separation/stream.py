@@ -21,7 +21,6 @@ through from then on; neither stops the loop.
 from __future__ import annotations
 
 import abc
-import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, TypeVar
@@ -207,22 +206,19 @@ def register_estimator(name: str) -> Callable[[EstimatorType], EstimatorType]:
 
 
 def make_estimator(name: str, *, seed: int = 0, model: EstimatorParams | None = None,
-                   p_BE: Any = None, **kwargs: Any) -> Estimator:
+                   **kwargs: Any) -> Estimator:
     """A new estimator of the method registered as ``name``, believing ``model`` (the
     scenario's estimator section, :func:`hexsep.scenario.believed_model`; default the stated
     mismatch of :class:`EstimatorParams`); unknown names list the known.
 
-    ``p_BE`` [m] is the tool tip in B of the vehicle at hand (the scenario's rod, or a log's
-    ``--set``): given to every method whose constructor takes it (the physics methods), so no
-    method assumes the nominal rod for another vehicle. None keeps the believed model's.
+    Every vehicle quantity a method uses (the tool tip p_BE included) comes from ``model``:
+    the plant's parameters have no way in.
     """
     try:
         cls = ESTIMATORS[name]
     except KeyError:
         known = ", ".join(sorted(ESTIMATORS)) or "none"
         raise ValueError(f"unknown separation method {name!r}; known methods: {known}") from None
-    if p_BE is not None and "p_BE" in inspect.signature(cls.__init__).parameters:
-        kwargs.setdefault("p_BE", np.asarray(p_BE, dtype=float))
     return cls(seed=seed, model=model, **kwargs)
 
 

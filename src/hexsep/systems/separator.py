@@ -47,12 +47,11 @@ class DisturbanceSeparator(LeafSystem):
         - estimating
     """
 
-    def __init__(self, *, method: str, seed: int, config: PhaseConfig, model=None,
-                 p_BE=None):
+    def __init__(self, *, method: str, seed: int, config: PhaseConfig, model=None):
         super().__init__()
-        # ``model``: what the method believes (the scenario's estimator section), never the
-        # plant's parameters; p_BE: the vehicle's tool tip in B (its CAD rod).
-        self._estimator = make_estimator(method, seed=seed, model=model, p_BE=p_BE)
+        # ``model``: what the method believes (the scenario's estimator section, its tool tip
+        # included), never the plant's parameters.
+        self._estimator = make_estimator(method, seed=seed, model=model)
         self._config = config
         sample_period = config.sample_period
         self._wrench = self.DeclareVectorInputPort("wrench_hat", 6)

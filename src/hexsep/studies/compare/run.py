@@ -130,8 +130,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
            "samples": metrics["rmse_raw"]["samples"]}
     model = believed_model(scenario)
     config = phase_config(scenario)
-    runs = replay_methods(series, methods, seed=scenario.seed, config=config, model=model,
-                          p_BE=scenario.hexarotor.p_BE)
+    runs = replay_methods(series, methods, seed=scenario.seed, config=config, model=model)
     interaction = np.asarray(series["phase"]) == INTERACTION
     has_budget = "F_dist_filt" in series and "F_inte_filt" in series
 
@@ -144,8 +143,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
                 "cross": b["cross"], "residual": b["residual"]}
 
     clairvoyant = replay_methods(series, [CLAIRVOYANT], seed=scenario.seed, config=config,
-                                 model=believed_model(scenario, exact=True),
-                                 p_BE=scenario.hexarotor.p_BE)[CLAIRVOYANT]
+                                 model=believed_model(scenario, exact=True))[CLAIRVOYANT]
     if clairvoyant.replay is not None:
         errors = method_errors(series, clairvoyant.replay.F_inte_hat)
         out["clairvoyant"] = {"method": CLAIRVOYANT, "total": errors["total"],
