@@ -1,22 +1,71 @@
 """Desired pose of the end-effector over the thesis's flight phases (§4.1.3, Fig. 4.2), and the
 commanded push of the force loop, as pure functions of time (the block plays them from C++:
 :mod:`hexsep.systems.trajectory`).
+
+The functions read plain values (durations [s], amplitudes [m], forces [N], a kind name)
+as attributes of what they are given; the attribute sets are named here (:class:`FlightPlan`,
+:class:`PatternPlan`, :class:`PushPlan`), so this module knows nothing of the scenario that
+fills them (``hexsep.scenario``'s trajectory and force-control sections fit them).
 """
 
 from __future__ import annotations
 
 import bisect
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:  # annotations only: the physics imports no Drake
-    from hexsep.scenario import ForceControlParams, TrajectoryParams
+
+class PatternPlan(Protocol):
+    """The identification pattern's plain values (see :func:`pattern_offset`)."""
+
+    enabled: bool
+    amplitude: Sequence[float]  # [m] peak, W x y z
+    frequency: float  # [Hz]
+    periods: int  # [-]
+    start: float  # [s] after the hover's start
+    settle: float  # [s]
+
+
+class FlightPlan(Protocol):
+    """The flight's plain values: phase durations, set-point shapes, the experiment's clicks."""
+
+    kind: str  # "thesis" or "experiment"
+    hover_height: float  # [m]
+    hover_gap: float  # [m]
+    takeoff_duration: float  # [s]
+    hover_duration: float  # [s]
+    approach_duration: float  # [s]
+    push_depth: float  # [m]
+    sinus1_duration: float  # [s]
+    sinus1_amplitude: float  # [m]
+    sinus2_duration: float  # [s]
+    sinus2_amplitude: float  # [m]
+    sinus_frequency: float  # [Hz]
+    square_duration: float  # [s]
+    square_amplitude: float  # [m]
+    square_period: float  # [s]
+    gui_step: float  # [m]
+    gui_interval: float  # [s]
+    slide_amplitude: float  # [m]
+    slide_step: float  # [m]
+    ident_pattern: PatternPlan
+
+
+class PushPlan(Protocol):
+    """The force loop's commanded push: a ramp to a set point, then steps."""
+
+    setpoint: float  # [N]
+    ramp_duration: float  # [s]
+    step_times: Sequence[float]  # [s]
+    step_forces: Sequence[float]  # [N]
+
 
 PHASE_NAMES = ("takeoff", "hover", "approach", "sinus1", "sinus2", "square", "end")
 
 
-def phase_start_times(traj: TrajectoryParams) -> np.ndarray:
+def phase_start_times(traj: FlightPlan) -> np.ndarray:
     """Start time [s] of each phase in PHASE_NAMES; the last entry is the end of the flight."""
     durations = [traj.takeoff_duration, traj.hover_duration, traj.approach_duration,
                  traj.sinus1_duration, traj.sinus2_duration, traj.square_duration]
@@ -32,7 +81,7 @@ PATTERN_PEAK_SPEED = 2.0 * PATTERN_SHAPE
 times 2 pi frequency |amplitude|."""
 
 
-def pattern_times(traj: TrajectoryParams, starts: np.ndarray | None = None
+def pattern_times(traj: FlightPlan, starts: np.ndarray | None = None
                   ) -> tuple[float, float]:
     """(start, end) [s] of the identification pattern in the hover; (t, t) when it is off."""
     if starts is None:
@@ -44,7 +93,7 @@ def pattern_times(traj: TrajectoryParams, starts: np.ndarray | None = None
     return t0, t0 + pattern.periods / pattern.frequency
 
 
-def hover_window_start(traj: TrajectoryParams) -> float:
+def hover_window_start(traj: FlightPlan) -> float:
     """[s] first sample time of the separation's hover window: the hover's start, or, with an
     identification pattern, ``settle`` after the pattern's end (its samples stay out of the
     hover baseline; free-flight identification still sees them)."""
@@ -54,7 +103,7 @@ def hover_window_start(traj: TrajectoryParams) -> float:
     return end + traj.ident_pattern.settle
 
 
-def pattern_offset(tau: float, traj: TrajectoryParams) -> tuple[np.ndarray, np.ndarray]:
+def pattern_offset(tau: float, traj: FlightPlan) -> tuple[np.ndarray, np.ndarray]:
     """(offset [m], its velocity [m/s]) in W of the identification pattern, tau [s] after its
     start: amplitude * g(theta), theta = 2 pi f tau,
     g = PATTERN_SHAPE (sin theta - sin(2 theta) / 2), on [0, periods / f]; zero outside (and
@@ -78,7 +127,7 @@ def _blend(tau: float) -> tuple[float, float]:
 
 
 def desired_state(
-    t: float, traj: TrajectoryParams, *, p_WE0: np.ndarray, wall_y: float,
+    t: float, traj: FlightPlan, *, p_WE0: np.ndarray, wall_y: float,
     starts: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """(p_WD [m], v_WD [m/s], phase index) of the end-effector set point at time t.
@@ -133,7 +182,7 @@ def desired_state(
 
 
 def push_setpoint(
-    t: float, force: ForceControlParams, *, t_on: float, nominal: float
+    t: float, force: PushPlan, *, t_on: float, nominal: float
 ) -> float:
     """Commanded push F_d [N] of E on the wall at time t [s].
 
@@ -165,7 +214,7 @@ def slide_targets(amplitude: float, step: float) -> list[float]:
         [-u for u in reversed(up[:-1])] + [0.0]
 
 
-def experiment_clicks(traj: TrajectoryParams, *, wall_y: float,
+def experiment_clicks(traj: FlightPlan, *, wall_y: float,
                       starts: np.ndarray | None = None) -> tuple[list[float], np.ndarray]:
     """(times [s], set points (n, 3) [m] in W) of the experiment path after take-off (§5.1.3).
 

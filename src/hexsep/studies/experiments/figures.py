@@ -6,8 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hexsep.studies.experiments.run import AXES
-
 
 def _bars(ax, groups, series, values, errors, ylabel):
     width = 0.8 / len(series)
@@ -58,9 +56,11 @@ def observer_rmse_figure(result: dict, path: Path) -> Path:
     """Figure 5.6's analogue: the raw observer's RMSE against the contact force per experiment
     and axis, with the 95 % interval over seeds."""
     names = list(result["experiments"])
+    # the axes as stored (x, y, z, total): the figure reads the result, never the runner
+    axes = list(result["experiments"][names[0]]["raw"]) if names else []
     values, errors = _intervals([[result["experiments"][n]["raw"][axis] for n in names]
-                                 for axis in AXES])
-    return _bar_figure(path, names, list(AXES), values, errors,
+                                 for axis in axes])
+    return _bar_figure(path, names, axes, values, errors,
                        ylabel="RMSE F_obse vs F_inte [N]",
                        title="Observer RMSE against the contact force (Fig. 5.6 analogue)",
                        figsize=(7, 3.5))
