@@ -198,12 +198,13 @@ SHORT = ("{trajectory: {takeoff_duration: 3.0, hover_duration: 3.0, approach_dur
 @pytest.fixture(scope="module")
 def tip_run(tmp_path_factory):
     """A short closed loop whose plant's tip is at 0.5 m and whose methods believe 0.6 m."""
-    from hexsep.scenario import LoadScenario
+    from hexsep.scenario import DumpScenario, LoadScenario
     from hexsep.simulate import Simulate
 
     scenario = LoadScenario("wind_45", overrides=[SHORT])
     out = tmp_path_factory.mktemp("tip") / "run"
     result = Simulate(scenario, out_dir=out, plots=False)
+    (out / "scenario.yaml").write_text(DumpScenario(scenario))  # as the studies' runner does
     return scenario, result, out
 
 
@@ -279,6 +280,33 @@ def test_a_bad_estimator_field_is_refused_by_name(snippet, field):
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")) as info:
         LoadScenario("gust_45", overrides=[snippet])
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("overrides, field", [
+    (["{estimator: {exact: true, drag_area: [0.03, 0.03, 0.06]}}"], "drag_area"),
+    (["{estimator: {p_BE: [0.0, 0.6, 0.0]}}", "{estimator: {exact: true}}"], "p_BE"),
+    (["{estimator: {exact: true}}", "{estimator: {tilt_deg: 47.0}}"], "tilt_deg"),
+])
+def test_exact_with_a_field_it_would_drop_is_refused_in_one_line(overrides, field):
+    """exact: true takes every believed field but force_noise from the plant: a field given
+    beside it (in the same document or another) would be dropped silently."""
+    from hexsep.scenario import LoadScenario
+
+    with pytest.raises(ConfigError, match=rf"estimator\.{field}: given as .* with "
+                       r"estimator\.exact: true.*only exact, force_noise may be given") as info:
+        LoadScenario("gust_45", overrides=overrides)
+    assert "\n" not in str(info.value)
+
+
+def test_exact_keeps_the_assumed_force_noise_and_exact_false_keeps_the_field():
+    from hexsep.scenario import LoadScenario, believed_model
+
+    s = LoadScenario("gust_45", overrides=["{estimator: {exact: true, force_noise: 0.2}}"])
+    exact = believed_model(s)
+    assert exact.force_noise == 0.2 and exact.drag_area == s.aero.drag_area
+    s = LoadScenario("gust_45", overrides=["{estimator: {exact: false, drag_area: [0.03, "
+                                           "0.03, 0.06]}}"])
+    assert believed_model(s).drag_area == [0.03, 0.03, 0.06]
 
 
 def test_a_bad_estimator_field_exits_2_from_the_command_line(capsys):

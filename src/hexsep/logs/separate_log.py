@@ -241,8 +241,8 @@ def separate_log(
     ``frame`` (flu, frd) and ``world`` (enu, ned) say the log's frames, converted to hexsep's
     (:mod:`hexsep.logs.frames`); ``model`` is what every method believes about the vehicle
     (the estimator section of ``--scenario-file`` / ``--set``, its tool tip p_BE included;
-    None: the stated default mismatch of :class:`EstimatorParams`). Raises ConfigError, before writing anything, for any bad
-    option or log.
+    None: the stated default mismatch of :class:`EstimatorParams`). Raises ConfigError,
+    before writing anything, for any bad option or log.
     """
     wall_start = time.perf_counter()
     log, out = Path(log), Path(out)
