@@ -264,10 +264,10 @@ def LoadScenario(
     scenario = _load_yaml(None, str(path), Scenario(name=path.stem), f"scenario file {path}")
     if scenario.name == "unnamed":
         scenario.name = path.stem
-    given = _estimator_fields(path.read_text(), f"scenario file {path}")
+    given = _estimator_fields(path.read_text())
     for snippet in overrides:
         scenario = _load_yaml(snippet, None, scenario, f"override {snippet!r}")
-        given |= _estimator_fields(snippet, f"override {snippet!r}")
+        given |= _estimator_fields(snippet)
     check_exact_estimator(scenario, given)
     ValidateScenario(scenario)
     return scenario
@@ -277,7 +277,7 @@ EXACT_KEEPS = ("exact", "force_noise")
 """The estimator fields ``exact: true`` keeps as given: the rest it takes from the plant."""
 
 
-def _estimator_fields(text: str, what: str) -> set[str]:
+def _estimator_fields(text: str) -> set[str]:
     """The names a YAML document gives under ``estimator:`` (already checked against the
     schema by :func:`_load_yaml`)."""
     import yaml
@@ -421,10 +421,9 @@ def LoadBelievedModel(
     """
     if filename is not None:
         return believed_model(LoadScenario(filename=filename, overrides=overrides))
-    s, given = Scenario(), set()
+    s = Scenario()
     for snippet in overrides:
         s = _load_yaml(snippet, None, s, f"override {snippet!r}")
-        given |= _estimator_fields(snippet, f"override {snippet!r}")
     if s.estimator.exact:
         raise ConfigError("estimator.exact: true takes the plant's values, which a log has only "
                           "from a scenario file: give --scenario-file F (its hexarotor and aero "
