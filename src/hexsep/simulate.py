@@ -167,8 +167,7 @@ def not_applicable(scenario: Scenario, method: str) -> str:
 
 def _compare_methods(scenario: Scenario, series: dict) -> tuple[dict, dict]:
     runs = replay_methods(series, sorted(ESTIMATORS), seed=scenario.seed,
-                          config=phase_config(scenario), model=believed_model(scenario),
-                          p_BE=scenario.hexarotor.p_BE)
+                          config=phase_config(scenario), model=believed_model(scenario))
     out = replay_errors(series, runs, seed=scenario.seed, model=believed_model(scenario))
     for entry in out.values():
         if isinstance(entry.get("identification"), dict):

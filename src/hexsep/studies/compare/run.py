@@ -131,8 +131,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
            "samples": metrics["rmse_raw"]["samples"]}
     model = believed_model(scenario)
     config = phase_config(scenario)
-    runs = replay_methods(series, methods, seed=scenario.seed, config=config, model=model,
-                          p_BE=scenario.hexarotor.p_BE)
+    runs = replay_methods(series, methods, seed=scenario.seed, config=config, model=model)
     interaction = np.asarray(series["phase"]) == INTERACTION
     has_budget = "F_dist_filt" in series and "F_inte_filt" in series
 
@@ -146,8 +145,7 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
     start = time.perf_counter()
     exact_model = believed_model(scenario, exact=True)
     exact = runs if exact_model == model else replay_methods(
-        series, methods, seed=scenario.seed, config=config, model=exact_model,
-        p_BE=scenario.hexarotor.p_BE)
+        series, methods, seed=scenario.seed, config=config, model=exact_model)
     out[CLAIRVOYANT] = clairvoyant_entry(series, exact, methods, budget_of)
     out[CLAIRVOYANT]["replay_time"] = time.perf_counter() - start
     ok = {m: run.replay for m, run in runs.items() if run.replay is not None}
