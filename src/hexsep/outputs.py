@@ -182,18 +182,21 @@ def claim_dir(path) -> Path:
 
 @contextlib.contextmanager
 def claimed_dir(path):
-    """:func:`claim_dir` for the time of the block; a folder it made is removed again when
-    the block raises before anything but the marker went into it (a study refused)."""
+    """:func:`claim_dir` for the time of the block; when the block raises before anything
+    but the marker went into the folder (a study refused), the marker it wrote is removed
+    again, and the folder too if it made it: a refusal leaves the folder as it found it."""
     path = Path(path)
     existed = path.exists()
+    had_marker = (path / MARKER).exists()
     claim_dir(path)
     try:
         yield path
     except BaseException:
         with contextlib.suppress(OSError):
-            if not existed and [p.name for p in path.iterdir()] == [MARKER]:
+            if not had_marker and [p.name for p in path.iterdir()] == [MARKER]:
                 (path / MARKER).unlink()
-                path.rmdir()
+                if not existed:
+                    path.rmdir()
         raise
 
 
