@@ -649,3 +649,14 @@ def test_a_px4_log_without_an_observer_says_px4_logs_no_wrench_estimate(tmp_path
     message = str(e.value)
     assert "PX4 logs no external-wrench estimate" in message
     assert "F_obse" in message and "--map F_obse=TOPIC.FIELD" in message
+
+
+def test_a_log_is_separated_with_the_loops_default_method_first():
+    """What `hexsep separate` prints first is what a scenario naming no method runs in the
+    loop (the thesis's method was first, though no default scenario runs it)."""
+    from hexsep.logs import default_methods
+    from hexsep.scenario import Scenario
+
+    methods = default_methods()
+    assert methods[0] == Scenario().separation.method != "thesis"
+    assert methods[-1] == "hover_baseline" and len(set(methods)) == len(methods)

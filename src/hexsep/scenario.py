@@ -39,7 +39,7 @@ from hexsep.separation.model import (
     EstimatorParams,
     validate_estimator_params,
 )
-from hexsep.separation.phases import SAMPLE_PERIOD
+from hexsep.separation.phases import DEFAULT_METHOD, SAMPLE_PERIOD
 from hexsep.validation import check_plant_config
 
 
@@ -141,11 +141,10 @@ class ObserverParams:
 class SeparationParams:
     """Disturbance separation (§3.2, SPEC §3.7)."""
 
-    # A name in hexsep.separation.ESTIMATORS. The default is the best-ranked method of the
-    # benchmark (docs/compare/REPORT.md) whose total error is at most hover_baseline's in
-    # every scenario: lever_arm (mean total 0.507 N against hover_baseline's 0.684 N). The
-    # reproduction scenarios name thesis.
-    method: str = "lever_arm"
+    # A name in hexsep.separation.ESTIMATORS; by default DEFAULT_METHOD (the rule that
+    # chose it is there, its figures in docs/compare/REPORT.md). The reproduction
+    # scenarios name thesis.
+    method: str = DEFAULT_METHOD
     sample_period: float = SAMPLE_PERIOD  # [s] T_s, the thesis's 50 ms
     calibration_duration: float = 15.0  # [s] length of state-2
     trigger: str = "contact"  # "contact" (from the observed force) or "scheduled"

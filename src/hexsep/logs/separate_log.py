@@ -34,7 +34,7 @@ from hexsep.outputs import check_output_dir, file_sizes, output_lock, staged_dir
 from hexsep.results import atomic_write, write_summary
 from hexsep.separation import ESTIMATORS
 from hexsep.separation.model import EstimatorParams, model_summary, resolved_tilt
-from hexsep.separation.phases import INTERACTION, SAMPLE_PERIOD
+from hexsep.separation.phases import DEFAULT_METHOD, INTERACTION, SAMPLE_PERIOD
 from hexsep.separation.replay import BASELINE, separation_windows
 
 RESAMPLING_RULE = ("zero-order hold: each grid instant takes the latest sample stamped at or "
@@ -45,10 +45,10 @@ _PARTS = {"F_obse": _AXES, "tau_obse": _AXES, "F_inte": _AXES, "p_WB": _AXES,
 
 
 def default_methods() -> list[str]:
-    """The loop's default method first, then every other registered one, then the baseline."""
-    others = sorted(m for m in ESTIMATORS if m not in ("thesis", BASELINE))
-    return ["thesis", *others, BASELINE] if "thesis" in ESTIMATORS else [*others,
-                                                                                  BASELINE]
+    """The project's default method (DEFAULT_METHOD) first, then every other registered one
+    in name order, then the baseline."""
+    others = sorted(m for m in ESTIMATORS if m not in (DEFAULT_METHOD, BASELINE))
+    return [DEFAULT_METHOD, *others, BASELINE]
 
 
 FORMATS = ("csv", "rosbag", "ulog")

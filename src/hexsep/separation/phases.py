@@ -27,6 +27,12 @@ SAMPLE_PERIOD = 0.05
 """[s] T_s, the thesis's 50 ms separation sample period: the default everywhere (scenario,
 log replay, command line)."""
 
+DEFAULT_METHOD = "lever_arm"
+"""The separation method a scenario that names none runs in the loop, and the one a log is
+separated with first: the best-ranked method of the committed benchmark
+(docs/compare/REPORT.md, "Ranking") whose total error is at most hover_baseline's in every
+scenario. The thesis's scenarios name ``thesis``."""
+
 
 def reached(t, time: float, sample_period: float):
     """True where the sample(s) at t [s] count as at or after ``time`` [s]: t >= time - T_s / 2.
