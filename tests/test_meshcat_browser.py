@@ -39,7 +39,7 @@ CHROMIUM_FLAGS = [
     "--window-size=800,600",
 ]
 LOAD_TIME = 4000  # [ms] of virtual time for the page to load before the animation's end
-CHROMIUM_TIMEOUT = 30  # [s] of wall time for one screenshot
+CHROMIUM_TIMEOUT = 60  # [s] of wall time for one screenshot (a loaded 2-core machine took over 30)
 CHROMIUM_ATTEMPTS = 2
 
 MIN_CENTRE_STD = 0.03  # a drawn scene's centre is ~0.07; a blank page's is 0

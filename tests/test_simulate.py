@@ -131,7 +131,7 @@ def _replayed(series, method, scenario):
     from hexsep.separation.replay import replay
 
     return replay(series, method, seed=scenario.seed, config=phase_config(scenario),
-                  model=believed_model(scenario), p_BE=scenario.hexarotor.p_BE).F_inte_hat
+                  model=believed_model(scenario)).F_inte_hat
 
 
 def _state3_rmse(estimate, series):
