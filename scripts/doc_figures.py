@@ -131,19 +131,36 @@ def table_ranking(data: dict) -> str:
 
 
 def table_estimators(data: dict) -> str:
-    """Total and separation error per scenario of the estimator benchmark, with the
-    clairvoyant reference beside the ranked methods."""
-    scenarios = list(data["scenarios"])
+    """Per scenario, total / separation error [N] of the clairvoyant (each run's best method
+    with the plant's exact model; which one in how many runs) and of every ranked method."""
     methods = [r["method"] for r in data["ranking"]]
     lines = ["| scenario | clairvoyant | " + " | ".join(f"`{m}`" for m in methods) + " |",
              "|---|---|" + "---|" * len(methods)]
-    for name in scenarios:
-        e = data["scenarios"][name]
+    for name, e in data["scenarios"].items():
         cl = e.get("clairvoyant", {})
-        cells = [f"{_mean(cl.get('total')):.3f}"]
+        chosen = ", ".join(f"{m} {n}" for m, n in (cl.get("chosen") or {}).items())
+        cells = [f"{_mean(cl.get('total')):.3f} / {_mean(cl.get('separation')):.3f}"
+                 + (f" ({chosen})" if chosen else "")]
         for m in methods:
-            cells.append(f"{_mean(e['methods'].get(m, {}).get('total')):.3f}")
+            em = e["methods"].get(m, {})
+            cells.append(f"{_mean(em.get('total')):.3f} / {_mean(em.get('separation')):.3f}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def table_budget(data: dict) -> str:
+    """The error budget of the best-ranked method per scenario: lag, the observer's own
+    error and the remainder, RMS [N], beside its total and its separation error."""
+    best = data["ranking"][0]["method"]
+    lines = [f"| scenario (`{best}`) | total | lag | observer's own error | remainder | "
+             "separation error |", "|---|---|---|---|---|---|"]
+    for name, e in data["scenarios"].items():
+        em = e["methods"].get(best, {})
+        b = em.get("budget", {})
+        lines.append(f"| {name} | {_mean(em.get('total')):.3f} | "
+                     + " | ".join(f"{_mean(b.get(k)):.3f}" for k in ("lag", "observer",
+                                                                       "remainder"))
+                     + f" | {_mean(em.get('separation')):.3f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -205,6 +222,7 @@ def table_effects(data: dict) -> str:
 TABLES: dict[str, Callable[[dict], str]] = {
     "ranking": table_ranking,
     "estimators": table_estimators,
+    "budget": table_budget,
     "families": table_families,
     "experiments": table_experiments,
     "effects": table_effects,
