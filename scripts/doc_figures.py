@@ -125,7 +125,8 @@ def table_ranking(data: dict) -> str:
         same = row.get("same_as")
         lines.append(
             f"| {row.get('rank', '')} | `{row['method']}` | {row['mean_total']:.3f} | "
-            + ("yes" if not worse else f"no ({len(worse)} scenarios)") + " | "
+            + ("yes" if not worse else
+               f"no (worse in {len(worse)} scenario{'s' if len(worse) > 1 else ''})") + " | "
             + (f"`{same}`" if same else f"in {row.get('same_as_runs', 0)} runs") + " |")
     return "\n".join(lines) + "\n"
 

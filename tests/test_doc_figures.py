@@ -75,4 +75,4 @@ def test_a_table_is_rendered_from_its_file(tmp_path):
                                           tmp_path)
     assert not errors
     assert "| 1 | `a` | 0.500 | yes | in 3 runs |" in rendered
-    assert "| 2 | `b` | 0.750 | no (1 scenarios) | `a` |" in rendered
+    assert "| 2 | `b` | 0.750 | no (worse in 1 scenario) | `a` |" in rendered
