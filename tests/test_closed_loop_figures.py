@@ -1,8 +1,8 @@
 """Closed-loop figures against known answers: the modeling error's bias, the observer's
 torque channel, and the README's headline numbers (so they cannot drift)."""
 
+import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -56,29 +56,22 @@ def test_observed_torque_is_the_contact_torque_through_the_observer(wind_45_run)
     assert np.corrcoef(s["tau_obse"][sliding, 2], tau[sliding, 2])[0, 1] > 0.97
 
 
-def _printed(pattern: str, text: str) -> tuple[float, float]:
-    """The number the README prints after ``pattern`` and half a unit of its last digit."""
-    match = re.search(pattern + r"\s*([0-9]+\.([0-9]+))", text)
-    assert match, f"README has no {pattern!r}"
-    return float(match.group(1)), 0.5 * 10.0 ** -len(match.group(2))
-
-
-def test_readme_headline_figures_are_the_default_run(wind_45_run):
-    """The README's "Results of the default run", checked to their printed rounding."""
-    section = README.read_text().split("## Results of the default run", 1)[1].split("\n## ")[0]
-    text = " ".join(section.split())
+def test_the_committed_default_run_is_what_this_code_gives(wind_45_run):
+    """docs/default_run/summary.json, from which the README's "Results of the default run"
+    is filled (scripts/doc_figures.py; tests/test_doc_figures.py checks the filling), holds
+    the figures of a default run of this code, to the half unit of the README's printed
+    digit (5e-4 N; the other Drake the project supports must give them too): a change that
+    moves them must rerun it."""
+    committed = json.loads((README.parent / "docs/default_run/summary.json").read_text())
     summary = wind_45_run.summary
-    raw, methods = summary["metrics"]["rmse_raw"], summary["methods"]
-    assert summary["methods_replayed"] is True and methods  # a plain run replays them
-    expected = {
-        r"RMSE over state-3": raw["total"],
-        r"N total \(x": raw["x"],
-        r", y": raw["y"],
-        r", z": raw["z"],
-        r"thesis-faithful method": summary["metrics"]["rmse_separated"]["total"],
-        r"`centred` method, refitted on the same samples,": methods["centred"]["total"],
-        r"hover-baseline subtraction": methods["hover_baseline"]["total"],
-    }
-    for pattern, value in expected.items():
-        printed, half_unit = _printed(pattern, text)
-        assert abs(printed - value) <= half_unit + 1e-12, (pattern, printed, value)
+    assert summary["methods_replayed"] is True and summary["methods"]  # a plain run replays
+    pairs = {"raw": ("metrics", "rmse_raw"), "in-loop": ("metrics", "rmse_separated"),
+             "lag": ("metrics", "rmse_observer")}
+    for name, (a, b) in pairs.items():
+        for axis in ("x", "y", "z", "total"):
+            assert committed[a][b][axis] == pytest.approx(summary[a][b][axis], rel=0,
+                                                            abs=5e-4), (name, axis)
+    for method, entry in summary["methods"].items():
+        if "total" in entry:
+            assert committed["methods"][method]["total"] == pytest.approx(
+                entry["total"], rel=0, abs=5e-4), method
