@@ -298,3 +298,28 @@ def test_dask_executor_gives_the_local_numbers(compared, tmp_path):
     for m in METHODS:
         assert (result["records"][0]["methods"][m]["total"]
                 == local["records"][0]["methods"][m]["total"])
+
+
+def test_the_methods_said_to_read_no_model_are_those_whose_output_does_not_move(compared):
+    """MODEL_FREE lets the clairvoyant reuse a believed replay: it must hold exactly the
+    registered methods whose estimate is the same, sample for sample, with the believed and
+    with the exact model (each replayed here twice, the reuse not involved)."""
+    from hexsep.results import read_series
+    from hexsep.scenario import LoadScenario, believed_model
+    from hexsep.separation import ESTIMATORS
+    from hexsep.separation.phases import phase_config
+    from hexsep.separation.replay import replay
+    from hexsep.studies.compare.definitions import MODEL_FREE
+
+    out, _ = compared
+    run = out / "runs" / "s0" / "wind_45"
+    s = LoadScenario(filename=run / "scenario.yaml")
+    series = read_series(run / "timeseries.csv")
+    models = believed_model(s), believed_model(s, exact=True)
+    assert models[0] != models[1]
+    moves = {}
+    for method in sorted(ESTIMATORS):
+        a, b = (replay(series, method, seed=s.seed, config=phase_config(s), model=m).F_inte_hat
+                for m in models)
+        moves[method] = not np.array_equal(a, b, equal_nan=True)
+    assert {m for m, moved in moves.items() if not moved} == set(MODEL_FREE), moves

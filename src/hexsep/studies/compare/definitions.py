@@ -21,6 +21,14 @@ on that run. Chosen with the truth, run by run: an oracle choice, so its mean ov
 at or below every single exact-model method's (a lower reference, not a method anyone could
 run). Never ranked, never the headline."""
 
+MODEL_FREE = ("thesis", "centred", "windowed", "hover_baseline", "filter_bank", "wrench6",
+              "online_ica", "nonlinear_ica")
+"""Methods that read nothing of the estimator model: replayed with the exact model they give,
+sample for sample, what they give with the believed one, so the clairvoyant reuses their
+believed replay instead of repeating it (``tests/test_compare.py`` checks, by replaying every
+registered method with two different models, that this list holds exactly the methods whose
+output does not move)."""
+
 TARGET_SCENARIOS = ["gust_45", "wind_shift", "wind_ramp", "turbulence_moderate"]
 """The scenarios of the estimator-model targets (docs/methods.md)."""
 

@@ -43,6 +43,7 @@ from hexsep.studies.compare.definitions import (
     EQUAL_TOLERANCE,
     ESTIMATES_FILE,
     FOLDED,
+    MODEL_FREE,
     REFERENCE,
     timeseries_run,
 )
@@ -144,8 +145,12 @@ def replay_errors(run_dir: Path, methods: list[str], *, estimates: Path | None =
 
     start = time.perf_counter()
     exact_model = believed_model(scenario, exact=True)
-    exact = runs if exact_model == model else replay_methods(
-        series, methods, seed=scenario.seed, config=config, model=exact_model)
+    if exact_model == model:
+        exact = runs
+    else:  # a method that reads no model would only repeat its believed replay
+        exact = {m: runs[m] for m in methods if m in MODEL_FREE and m in runs}
+        exact.update(replay_methods(series, [m for m in methods if m not in exact],
+                                    seed=scenario.seed, config=config, model=exact_model))
     out[CLAIRVOYANT] = clairvoyant_entry(series, exact, methods, budget_of)
     out[CLAIRVOYANT]["replay_time"] = time.perf_counter() - start
     ok = {m: run.replay for m, run in runs.items() if run.replay is not None}
