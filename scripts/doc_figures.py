@@ -8,8 +8,8 @@ The comment is invisible on a rendered page; the text between the comments is th
 ``FILE`` is a JSON result file of the repository (paths from its root); the expression after
 the colon is Python arithmetic over *paths* in brackets, each a ``/``-separated walk through
 the JSON (``[k=v]`` picks the list element whose ``k`` is ``v``; several ``k=v,k2=v2``
-must all match; ``len(...)``, ``min``, ``max``, ``abs``, ``round`` and ``count(path, value)``
-are there too); after ``|`` a Python format spec (``.3f``, ``.0f``, ``d``) or ``s`` for text.
+must all match; ``len``, ``min``, ``max``, ``abs``, ``round``, ``sum``, ``count(list,
+value)`` and ``column(list, "sub/path")`` (that path of every element) are there too); after ``|`` a Python format spec (``.3f``, ``.0f``, ``d``) or ``s`` for text.
 A generated block is written the same way:
 
     <!--table NAME FILE-->
@@ -100,7 +100,8 @@ def evaluate(spec: str, root: Path = ROOT, cache: dict | None = None) -> str:
     code = PATH.sub(substitute, expr)
     names = {"_v": values, "len": len, "min": min, "max": max, "abs": abs, "round": round,
              "sum": sum, "sqrt": math.sqrt,
-             "count": lambda seq, value: sum(1 for v in seq if v == value)}
+             "count": lambda seq, value: sum(1 for v in seq if v == value),
+             "column": lambda seq, path: [walk(e, path) for e in seq]}
     try:
         value = eval(code, {"__builtins__": {}}, names)  # noqa: S307 (the repo's own docs)
     except Exception as e:  # noqa: BLE001 (any failure of the expression is the doc's)
