@@ -9,7 +9,8 @@ The comment is invisible on a rendered page; the text between the comments is th
 the colon is Python arithmetic over *paths* in brackets, each a ``/``-separated walk through
 the JSON (``[k=v]`` picks the list element whose ``k`` is ``v``; several ``k=v,k2=v2``
 must all match; ``len``, ``min``, ``max``, ``abs``, ``round``, ``sum``, ``count(list,
-value)`` and ``column(list, "sub/path")`` (that path of every element) are there too); after ``|`` a Python format spec (``.3f``, ``.0f``, ``d``) or ``s`` for text.
+value)`` and ``column(list, "sub/path")`` (that path of every element) are there too);
+after ``|`` a Python format spec (``.3f``, ``.0f``, ``d``) or ``s`` for text.
 A generated block is written the same way:
 
     <!--table NAME FILE-->
