@@ -31,7 +31,9 @@ def test_the_readme_quotes_no_result_figure_by_hand():
         section = text[start:end if end > 0 else None]
         bare = doc_figures.TABLE.sub("", doc_figures.FIGURE.sub("", section))
         bare = re.sub(r"`[^`]*`", "", bare)  # commands and names, not figures
-        assert not re.findall(r"\d+\.\d+", bare), (heading, re.findall(r".{30}\d+\.\d+.{10}",
+        # The thesis's numbered parts (Table 4.1, Figure 5.6, §6.4, eq. 2.5) are not figures.
+        bare = re.sub(r"(Table|Figure|Fig\.|eq\.|§)\s?\d+\.\d+", "", bare)
+        assert not re.findall(r"\d+\.\d+", bare), (heading, re.findall(r".{0,30}\d+\.\d+.{0,10}",
                                                                          bare))
 
 
