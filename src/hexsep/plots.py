@@ -181,7 +181,7 @@ def PlotRun(result, out_dir: Path) -> list[Path]:
     ]
     separation = result.summary["separation"]
     diagnostics = separation["diagnostics"]
-    if diagnostics is not None and result.loop is not None:
+    if diagnostics is not None and "W" in diagnostics and result.loop is not None:
         state = result.separator_state
         files.append(plot_components(s, diagnostics, out / "components.png"))
         files.append(plot_spectra(state.F_prio, state.F_cali, diagnostics,

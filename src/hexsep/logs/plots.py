@@ -78,8 +78,12 @@ def plot_log(series: dict, replays: dict, primary: str, windows, sample_period: 
         curves.insert(0, (series["F_inte"], "k", "ground truth F_inte (force sensor)"))
     files.append(plot_axes(series, curves, "Observed force, body frame", out / "observer.png",
                             marks=True))
-    diagnostics = replays[primary].diagnostics
-    if diagnostics is not None:
+    # The ICA's components and spectra, of the first method that has them (the primary,
+    # hexsep's default method, is not an ICA: lever_arm has no unmixing W).
+    ica = [r.diagnostics for r in (replays[primary], *replays.values())
+           if r.diagnostics is not None and "W" in r.diagnostics]
+    if ica:
+        diagnostics = ica[0]
         everywhere = _every({**full, "flight_phase": np.ones(len(full["t"]))})
         files.append(plot_components(everywhere, diagnostics, out / "components.png"))
         files.append(plot_spectra(*windows, diagnostics, sample_period, out / "spectra.png"))
