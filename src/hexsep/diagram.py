@@ -3,12 +3,15 @@
 This is the only place where blocks are connected::
 
     trajectory --p_WD, v_WD--> controller --w_cmd--> hexarotor (plant, rotors, propellers, wall)
-    thesis wind --generalized_force--> hexarotor    hexarotor --state--> controller, observer
+    thesis wind --generalized_force--> hexarotor
+    hexarotor --state, rotor_speeds, body kinematics--> sensors --state, rotor_speeds (sensed);
+        accel, gyro (IMU)--> controller, observer, force_controller, separator
     airspeed wind --generalized_force--> hexarotor
     tether (when enabled) --spatial_force--> hexarotor
     airspeed model: wind_field --v_wind_W--> wind (aerodynamics) <--state, rotor_speeds-- hexarotor
     wind --v_wind_W--> power_sensor <--state, rotor_speeds-- hexarotor
-    hexarotor --rotor_speeds--> observer --force_hat--> separator --F_aero_hat--> (feed-forward)
+    sensors --> observer (momentum, acceleration or hybrid) --force_hat--> separator
+        --F_aero_hat--> (feed-forward)
     hexarotor --contact_wrench_W, state; wind, tether --F_*_W--> oracle (C++ inputs, 400 Hz)
     hexarotor --contact_results--> interaction_sensor (truth F_inte; read only by its 20 Hz
         log and the `truth` force feedback)
@@ -41,6 +44,7 @@ from hexsep.physics.allocation import hexarotor_allocation
 from hexsep.physics.trajectory import phase_start_times
 from hexsep.scenario import Scenario, believed_model
 from hexsep.separation.phases import phase_config
+from hexsep.systems.acceleration_observer import AccelerationObserver
 from hexsep.systems.aerodynamics import AerodynamicWrench
 from hexsep.systems.contact_sensor import InteractionSensor, interaction_wrench_W
 from hexsep.systems.force_controller import ForceController, effective_stiffness, minimum_offset
@@ -48,8 +52,9 @@ from hexsep.systems.hexarotor import HexarotorPlant, RegisterTipCollision
 from hexsep.systems.impedance_controller import ImpedanceController
 from hexsep.systems.inner_loop import InnerLoop
 from hexsep.systems.local_air import LocalAirField
-from hexsep.systems.observer_oracle import ObserverOracle
+from hexsep.systems.observer_oracle import ObserverOracle, observer_force_stages
 from hexsep.systems.power_sensor import RotorPowerSensor
+from hexsep.systems.sensors import Sensors
 from hexsep.systems.separator import DisturbanceSeparator
 from hexsep.systems.tether import TetherSource
 from hexsep.systems.trajectory import TrajectorySource
@@ -61,6 +66,8 @@ from hexsep.systems.wrench_observer import WrenchObserver
 # Signals logged at the separation rate: name -> (subsystem, output port).
 LOGGED_SIGNALS = {
     "state": ("hexarotor", "state"),
+    "sensed_state": ("sensors", "state"),
+    "sensed_rotor_speeds": ("sensors", "rotor_speeds"),
     "p_WD": ("trajectory", "p_WD"),
     "flight_phase": ("trajectory", "phase"),
     "wrench_obse": ("observer", "wrench_hat"),
@@ -213,22 +220,28 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             w_initial=w_hover,
         ),
     )
-    observer = builder.AddNamedSystem(
-        "observer",
-        WrenchObserver(
-            M_model=M_model,
-            mass=h.mass,
-            inertia=h.inertia_matrix,
-            gain=s.observer.gain,
-            period=period,
-        ),
-    )
+    sensors = builder.AddNamedSystem("sensors", Sensors(
+        s.sensors, body=hexarotor.body(), hover_speed=float(np.mean(w_hover)),
+        tilt_deg=h.tilt_deg, time_step=s.plant.time_step, seed=s.seed,
+        imu=s.observer.kind != "momentum"))
+    o = s.observer
+    if o.kind == "momentum":
+        observer = builder.AddNamedSystem("observer", WrenchObserver(
+            M_model=M_model, mass=h.mass, inertia=h.inertia_matrix, gain=o.gain,
+            period=period))
+    else:
+        observer = builder.AddNamedSystem("observer", AccelerationObserver(
+            kind=o.kind, M_model=M_model, mass=h.mass, inertia=h.inertia_matrix,
+            acceleration_gain=o.acceleration_gain, momentum_gain=o.gain, period=period,
+            R_BS=sensors.R_BS, p_BS=np.asarray(s.sensors.imu.p_BS, dtype=float)))
     sp = s.separation
     separator = builder.AddNamedSystem(
         "separator", DisturbanceSeparator(method=sp.method, seed=s.seed, config=phase_config(s),
                                           model=believed_model(s)))
-    oracle = builder.AddNamedSystem(
-        "oracle", ObserverOracle(gain=s.observer.gain[3:], period=period))
+    oracle = builder.AddNamedSystem("oracle", ObserverOracle(stages=observer_force_stages(
+        kind=o.kind, momentum_gain=o.gain, acceleration_gain=o.acceleration_gain,
+        imu_cutoff_hz=None if s.sensors.ideal else s.sensors.imu.accel_cutoff_hz,
+        period=period), period=period))
     sensor = builder.AddNamedSystem(
         "interaction_sensor",
         InteractionSensor(
@@ -266,10 +279,19 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     if fc.feedback == "separated":
         connect(separator.GetOutputPort("estimating"),
                 force_controller.GetInputPort("feedback_valid"))
-    connect(hexarotor.GetOutputPort("state"), force_controller.GetInputPort("plant_state"))
+    # Everything the vehicle computes reads what it senses; the plant's own state goes only to
+    # the physics (air, tether, power telemetry), the references and the log.
+    connect(hexarotor.GetOutputPort("state"), sensors.GetInputPort("plant_state"))
+    connect(hexarotor.GetOutputPort("rotor_speeds"), sensors.GetInputPort("rotor_speeds"))
+    if sensors.has_imu:
+        for name in ("body_poses", "body_spatial_velocities", "body_spatial_accelerations"):
+            connect(hexarotor.GetOutputPort(name), sensors.GetInputPort(name))
+    sensed_state = sensors.GetOutputPort("state")
+    sensed_speeds = sensors.GetOutputPort("rotor_speeds")
+    connect(sensed_state, force_controller.GetInputPort("plant_state"))
     connect(trajectory.GetOutputPort("F_push_d"), force_controller.GetInputPort("F_push_d"))
     connect(trajectory.GetOutputPort("v_WD"), controller.GetInputPort("v_WD"))
-    connect(hexarotor.GetOutputPort("state"), controller.GetInputPort("plant_state"))
+    connect(sensed_state, controller.GetInputPort("plant_state"))
     if s.inner_loop.enabled:
         # The autopilot's loop sits between the command and the rotors; the observer, as on
         # BetaX, computes its wrench from the command and so does not model it.
@@ -287,7 +309,7 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
             controller.GetOutputPort("rotor_speed_command"),
             hexarotor.GetInputPort("rotor_speed_command"),
         )
-        observer_speeds = hexarotor.GetOutputPort("rotor_speeds")
+        observer_speeds = sensed_speeds
     # Every wind enters as the free body's generalized force ([torque; force] in W at the
     # body origin); the tether, when enabled, as a spatial force at its attachment.
     connect(wind.GetOutputPort("generalized_force"),
@@ -317,11 +339,14 @@ def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:
     else:
         connect(wind.GetOutputPort("v_wind_W"), power_sensor.GetInputPort("v_wind_W"))
     connect(hexarotor.GetOutputPort("state"), tether.GetInputPort("plant_state"))
-    connect(hexarotor.GetOutputPort("state"), observer.GetInputPort("plant_state"))
+    connect(sensed_state, observer.GetInputPort("plant_state"))
     connect(observer_speeds, observer.GetInputPort("rotor_speeds"))
+    if s.observer.kind != "momentum":
+        connect(sensors.GetOutputPort("accel"), observer.GetInputPort("accel"))
+        connect(sensors.GetOutputPort("gyro"), observer.GetInputPort("gyro"))
     connect(observer.GetOutputPort("wrench_hat"), separator.GetInputPort("wrench_hat"))
-    connect(hexarotor.GetOutputPort("rotor_speeds"), separator.GetInputPort("rotor_speeds"))
-    connect(hexarotor.GetOutputPort("state"), separator.GetInputPort("plant_state"))
+    connect(sensed_speeds, separator.GetInputPort("rotor_speeds"))
+    connect(sensed_state, separator.GetInputPort("plant_state"))
     connect(builder.GetSubsystemByName("power_sensor").GetOutputPort("rotor_power"),
             separator.GetInputPort("rotor_power"))  # per-rotor power telemetry (ESC)
     connect(hexarotor.GetOutputPort("contact_wrench_W"), oracle.GetInputPort("contact_wrench_W"))

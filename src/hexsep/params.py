@@ -232,6 +232,72 @@ class InnerLoopParams:
     channels: str = "torque"  # torque | wrench
 
 
+G0 = 9.80665
+"""[m/s^2] standard gravity: datasheets give accelerometer figures in g."""
+
+
+@dataclass
+class ImuParams:
+    """A MEMS IMU of the TDK ICM-42688-P class on the body, read through the autopilot's
+    low-pass filters (docs/model.md, "Sensors": every figure's source).
+
+    The accelerometer reads the specific force at S, the gyroscope the angular velocity, both
+    in S (Drake's ``Accelerometer`` and ``Gyroscope``); each then gets the first-order low-pass
+    of its cutoff, white noise of its density, a bias (an initial offset and a random walk),
+    and the accelerometer the vibration of each rotor at its rotation frequency.
+    """
+
+    sample_period: float = 0.005  # [s] output period, a whole number of plant steps
+    p_BS: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # [m] S in B
+    rpy_BS_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # [deg] R_BS
+    accel_noise_density: float = 70e-6 * G0  # [m/s^2/sqrt(Hz)] 70 ug/sqrt(Hz), ICM-42688-P
+    gyro_noise_density: float = math.radians(2.8e-3)  # [rad/s/sqrt(Hz)] 2.8 mdps/sqrt(Hz)
+    accel_bias: float = 0.02  # [m/s^2] std of the offset left by calibration, per axis
+    gyro_bias: float = 1.0e-3  # [rad/s] std of the offset left by calibration, per axis
+    accel_bias_walk: float = 3.0e-3  # [m/s^3/sqrt(Hz)] PX4 EKF2_ACC_B_NOISE
+    gyro_bias_walk: float = 1.0e-3  # [rad/s^2/sqrt(Hz)] PX4 EKF2_GYR_B_NOISE
+    # [m/s^2] amplitude of each rotor's 1/rev vibration at the accelerometer, at the hover
+    # speed (growing with the speed squared), before the low-pass; ArduPilot's guidance calls
+    # levels below 30 m/s^2 acceptable.
+    vibration: float = 3.0
+    accel_cutoff_hz: float = 30.0  # [Hz] PX4 IMU_ACCEL_CUTOFF
+    gyro_cutoff_hz: float = 40.0  # [Hz] PX4 IMU_GYRO_CUTOFF
+
+
+@dataclass
+class StateEstimateParams:
+    """The pose and twist the controller, the observer and the methods read: a commercial
+    motion-capture system's pose (noise, rate, latency), the autopilot estimator's velocity,
+    the gyroscope's angular velocity (docs/model.md, "Sensors")."""
+
+    sample_period: float = 0.01  # [s] 100 Hz, a whole number of plant steps
+    latency: float = 0.005  # [s] from the exposure to the autopilot, a whole number of steps
+    position_noise: float = 3.0e-4  # [m] std per axis
+    attitude_noise_deg: float = 0.1  # [deg] std of the small rotation error per axis
+    velocity_noise: float = 0.01  # [m/s] std per axis of the estimator's velocity
+
+
+@dataclass
+class EscTelemetryParams:
+    """Each rotor's speed as the ESCs report it (bidirectional DShot's eRPM frames): sampled,
+    with noise, and quantised as the frame's 9-bit period (docs/model.md, "Sensors")."""
+
+    sample_period: float = 0.005  # [s] a whole number of plant steps
+    noise: float = 1.0  # [rad/s] std of each reading
+    pole_pairs: int = 7  # [-] motor pole pairs (eRPM = pole_pairs rpm); 0: no quantisation
+
+
+@dataclass
+class SensorParams:
+    """What the vehicle senses. ``ideal: true`` gives the plant's exact signals (the
+    reference beside the headline, as ``estimator: {exact: true}`` is for the model)."""
+
+    ideal: bool = True
+    imu: ImuParams = field(default_factory=ImuParams)
+    state_estimate: StateEstimateParams = field(default_factory=StateEstimateParams)
+    esc: EscTelemetryParams = field(default_factory=EscTelemetryParams)
+
+
 def _check_positive(obj, names: list[str], prefix: str) -> None:
     for name in names:
         value = getattr(obj, name)
@@ -466,3 +532,77 @@ def validate_inner_loop(i: InnerLoopParams, *, period: float,
         raise ConfigError(
             f"{prefix}.bandwidth * controller.period must be < 1 (the lag must be resolved at "
             f"the control rate), got {i.bandwidth} rad/s * {period} s")
+
+
+MAX_SENSOR_NOISE = {  # what a working sensor of each kind can be worse than, and still fly
+    "imu.accel_noise_density": 0.1, "imu.gyro_noise_density": 0.01,
+    "imu.accel_bias": 2.0, "imu.gyro_bias": 0.2,
+    "imu.accel_bias_walk": 0.1, "imu.gyro_bias_walk": 0.05, "imu.vibration": 100.0,
+    "state_estimate.position_noise": 0.1, "state_estimate.attitude_noise_deg": 10.0,
+    "state_estimate.velocity_noise": 1.0, "esc.noise": 100.0,
+}
+"""Upper bounds of the sensors' noise fields (their units as in the dataclasses)."""
+
+MAX_SENSOR_PERIOD = 1.0
+"""[s] the slowest sample period a sensor may have."""
+
+
+def validate_sensors(p: SensorParams, *, time_step: float, end: float,
+                     prefix: str = "sensors") -> None:
+    """Raises ConfigError naming the first field of ``p`` out of range: noise levels finite
+    and within :data:`MAX_SENSOR_NOISE`, sample periods and the latency whole numbers of the
+    plant step ``time_step`` [s] (the plant's state changes only once a step: a sensor between
+    steps would read the same sample twice), the latency shorter than the run (``end`` [s]),
+    cutoffs below the Nyquist rate of the sensor's period, a mounting pose of 3 finite
+    numbers each. Checked whether or not ``ideal`` is set (a scenario that turns it off
+    then runs)."""
+    if not isinstance(p.ideal, bool):
+        raise ConfigError(f"{prefix}.ideal must be true or false, got {p.ideal!r}")
+    for name, bound in MAX_SENSOR_NOISE.items():
+        section, field_name = name.split(".")
+        value = getattr(getattr(p, section), field_name)
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and math.isfinite(value) and 0.0 <= value <= bound):
+            raise ConfigError(f"{prefix}.{name} {value!r}: allowed: 0 to {bound:g}")
+    for section in ("imu", "state_estimate", "esc"):
+        period = getattr(p, section).sample_period
+        _check_steps(period, time_step, f"{prefix}.{section}.sample_period", minimum=1)
+        if period > MAX_SENSOR_PERIOD:
+            raise ConfigError(f"{prefix}.{section}.sample_period {period:g} s: allowed: "
+                              f"{time_step:g} to {MAX_SENSOR_PERIOD:g} s")
+    latency = p.state_estimate.latency
+    _check_steps(latency, time_step, f"{prefix}.state_estimate.latency", minimum=0)
+    if latency >= end:
+        raise ConfigError(f"{prefix}.state_estimate.latency {latency:g} s is not shorter than "
+                          f"the {end:g} s run: nothing would arrive before it ends")
+    imu = p.imu
+    for name in ("accel_cutoff_hz", "gyro_cutoff_hz"):
+        value = getattr(imu, name)
+        nyquist = 0.5 / imu.sample_period
+        if not (isinstance(value, (int, float)) and math.isfinite(value)
+                and 0.0 < value <= nyquist):
+            raise ConfigError(f"{prefix}.imu.{name} {value!r} Hz: allowed: above 0 up to "
+                              f"{nyquist:g} Hz, the Nyquist rate of imu.sample_period")
+    for name in ("p_BS", "rpy_BS_deg"):
+        value = getattr(imu, name)
+        bound = 1.0 if name == "p_BS" else 180.0
+        if len(value) != 3 or not all(math.isfinite(v) and abs(v) <= bound for v in value):
+            raise ConfigError(f"{prefix}.imu.{name} {value!r}: allowed: 3 numbers, each "
+                              f"within +-{bound:g} {'m' if name == 'p_BS' else 'deg'}")
+    pole_pairs = p.esc.pole_pairs
+    if not (isinstance(pole_pairs, int) and not isinstance(pole_pairs, bool)
+            and 0 <= pole_pairs <= 50):
+        raise ConfigError(f"{prefix}.esc.pole_pairs {pole_pairs!r}: allowed: a whole number "
+                          "0 (no quantisation) to 50")
+
+
+def _check_steps(value, time_step: float, name: str, *, minimum: int) -> None:
+    """Raises ConfigError unless ``value`` [s] is a whole number (>= ``minimum``) of plant
+    steps ``time_step`` [s]."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value)):
+        raise ConfigError(f"{name} {value!r}: allowed: a finite number of seconds")
+    steps = value / time_step
+    if round(steps) < minimum or abs(steps - round(steps)) > 1e-9 * max(steps, 1.0):
+        raise ConfigError(
+            f"{name} {value:g} s is not a whole number of plant steps ({steps:.4g} of "
+            f"plant.time_step {time_step:g} s); allowed: k * {time_step:g} s, k >= {minimum}")

@@ -21,6 +21,7 @@ from hexsep.params import (
     FanParams,
     HexarotorParams,
     InnerLoopParams,
+    SensorParams,
     TetherParams,
     WallAirParams,
     WallParams,
@@ -29,6 +30,7 @@ from hexsep.params import (
     validate_fan,
     validate_hexarotor,
     validate_inner_loop,
+    validate_sensors,
     validate_tether,
     validate_wall,
     validate_wall_air,
@@ -130,11 +132,22 @@ class ForceControlParams:
     loss_time: float = 0.2  # [s] time below the threshold before the loop stops
 
 
+OBSERVER_KINDS = ("momentum", "acceleration", "hybrid")
+"""The wrench observers (docs/methods.md, "Observers"): the thesis's momentum observer
+(eq. 2.4-2.5), the acceleration-based estimate (force from the accelerometer, torque from the
+gyroscope's rate of change) and the hybrid (force from the accelerometer, torque from the
+momentum; Tomic, Ott and Haddadin, IEEE T-RO 2017)."""
+
+
 @dataclass
 class ObserverParams:
-    """Momentum-based wrench observer (eq. 2.4-2.5)."""
+    """The wrench observer: which estimate, and its gains."""
 
+    kind: str = "momentum"  # one of OBSERVER_KINDS
     gain: list[float] = field(default_factory=lambda: [15.0] * 6)  # K_0 diagonal (tau, F) [1/s]
+    # [1/s] bandwidth of the first-order filter on the acceleration-based force (and, for
+    # "acceleration", torque): the IMU-based estimates' only lag besides the IMU's own filter.
+    acceleration_gain: float = 50.0
 
 
 @dataclass
@@ -183,6 +196,9 @@ class Scenario:
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
     force_control: ForceControlParams = field(default_factory=ForceControlParams)
+    # What the vehicle senses (an IMU, a state estimate, ESC telemetry); {ideal: true}: the
+    # plant's exact signals.
+    sensors: SensorParams = field(default_factory=SensorParams)
     observer: ObserverParams = field(default_factory=ObserverParams)
     separation: SeparationParams = field(default_factory=SeparationParams)
     # What the separation methods believe (never the plant's parameters above): the default
@@ -339,6 +355,8 @@ def ValidateScenario(s: Scenario) -> None:
         raise ConfigError(f"observer.gain must be 6 positive numbers [1/s], got {s.observer.gain}")
     if max(s.observer.gain) * c.period >= 1.0:
         raise ConfigError("observer.gain * controller.period must be < 1 for a stable observer")
+    validate_observer(s.observer, period=c.period)
+    validate_sensors(s.sensors, time_step=s.plant.time_step, end=_run_end(s))
     t = s.trajectory
     for name in [
         "takeoff_duration",
@@ -379,6 +397,24 @@ def ValidateScenario(s: Scenario) -> None:
             f"separation.method {sp.method!r} unknown; known: {', '.join(ESTIMATORS)}"
         )
     check_runnable(s)
+
+
+def validate_observer(o: ObserverParams, *, period: float) -> None:
+    """Raises ConfigError naming the first field of the observer section out of range (the
+    momentum gains are checked with the controller above)."""
+    if o.kind not in OBSERVER_KINDS:
+        raise ConfigError(f"observer.kind {o.kind!r}: allowed: {', '.join(OBSERVER_KINDS)}")
+    k = o.acceleration_gain
+    if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 < k * period < 1.0):
+        raise ConfigError(f"observer.acceleration_gain {k!r} [1/s]: allowed: above 0 and below "
+                          f"1 / controller.period = {1.0 / period:g} 1/s (a stable filter)")
+
+
+def _run_end(s: Scenario) -> float:
+    """[s] the run's end: its duration, or the whole trajectory when that is 0."""
+    from hexsep.physics.trajectory import phase_start_times
+
+    return s.duration if s.duration > 0 else float(phase_start_times(s.trajectory)[-1])
 
 
 def believed_model(s: Scenario, *, exact: bool | None = None) -> EstimatorParams:

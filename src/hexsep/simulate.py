@@ -87,8 +87,13 @@ def collect_series(loop: ClosedLoop, context) -> dict:
     n = times.size
     data = {name: samples.T for name, samples in logs.items()}
     t = times.copy()
-    x = data["state"]
+    # What the vehicle sensed (its pose, twist and rotor speeds: what a flight log holds and
+    # what the methods read, in the loop and in the replays); the plant's own state gives the
+    # truth quantities (the tip's position, the forces in B). Equal with ideal sensors.
+    x_true = data["state"]
+    x = data["sensed_state"]
     R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
+    R_WB_true = np.array([rotation_from_quaternion(q) for q in x_true[:, 0:4]]).reshape(n, 3, 3)
     # Row by row with the separator block's own function, so the log equals its inputs.
     velocities = np.array([body_velocities(row) for row in x]).reshape(n, 2, 3)
     return {
@@ -101,17 +106,17 @@ def collect_series(loop: ClosedLoop, context) -> dict:
         "F_obse": data["wrench_obse"][:, 3:].copy(),
         "tau_obse": data["wrench_obse"][:, :3].copy(),
         "F_inte": data["wrench_inte"][:, 3:].copy(),
-        "F_aero": express_in_body(R_WB, data["F_aero_W"]),
-        "F_tether": express_in_body(R_WB, data["F_tether_W"]),
+        "F_aero": express_in_body(R_WB_true, data["F_aero_W"]),
+        "F_tether": express_in_body(R_WB_true, data["F_tether_W"]),
         "tau_aero": data["tau_aero_B"].copy(),
         "v_wind_W": data["v_wind_W"].copy(),
         "rotor_power": data["rotor_power"].copy(),
         "F_inte_hat": data["F_inte_hat"].copy(),
         "F_aero_hat": data["F_aero_hat"].copy(),
-        "rotor_speeds": data["rotor_speeds"].copy(),
-        "p_WE": x[:, 4:7] + R_WB @ np.asarray(loop.scenario.hexarotor.p_BE, dtype=float),
+        "rotor_speeds": data["sensed_rotor_speeds"].copy(),
+        "p_WE": x_true[:, 4:7] + R_WB_true @ np.asarray(loop.scenario.hexarotor.p_BE, dtype=float),
         "F_push_d": data["F_push_d"][:, 0].copy(),
-        "push": -(R_WB @ data["wrench_inte"][:, 3:, None])[:, 1, 0],
+        "push": -(R_WB_true @ data["wrench_inte"][:, 3:, None])[:, 1, 0],
         "push_hat": data["force_loop"][:, 3].copy(),
         "push_offset": data["p_WD_offset"][:, 1].copy(),
         "contact_lost": data["force_loop"][:, 0].copy(),

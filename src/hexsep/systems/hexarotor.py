@@ -131,8 +131,13 @@ class HexarotorPlant(Diagram):
         - contact_wrench_W
         - query_object
         - body_poses
+        - body_spatial_velocities
+        - body_spatial_accelerations
 
-    ``state`` is the free body's [q (quaternion w,x,y,z; p_WB), v (w_WB_W, v_WB_W)], 13.
+    ``body_*`` are the plant's own ports (what Drake's ``Accelerometer`` and ``Gyroscope``
+    read; the accelerations are the last step's, (v_n+1 - v_n) / h, with Drake's sampled
+    output ports). ``state`` is the free body's [q (quaternion w,x,y,z; p_WB), v (w_WB_W,
+    v_WB_W)], 13.
     ``external_generalized_force`` (6) and ``contact_wrench_W`` (6, the plant's generalized
     contact forces of the vehicle, computed in C++ with the step) are [tau about Bo [N m];
     F [N]] in W. ``external_spatial_force`` exists only when built with
@@ -192,6 +197,10 @@ class HexarotorPlant(Diagram):
             "contact_wrench_W")
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+        builder.ExportOutput(plant.get_body_spatial_velocities_output_port(),
+                             "body_spatial_velocities")
+        builder.ExportOutput(plant.get_body_spatial_accelerations_output_port(),
+                             "body_spatial_accelerations")
         builder.BuildInto(self)
 
         self._plant = plant

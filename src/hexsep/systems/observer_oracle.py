@@ -23,6 +23,8 @@ observer does.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Multiplexer
@@ -40,13 +42,33 @@ def observer_response_step(y: np.ndarray, u: np.ndarray, K_0: np.ndarray, dt: fl
     return observer_step(y, u, np.zeros_like(u), K_0, dt)
 
 
+def observer_force_stages(*, kind: str, momentum_gain, acceleration_gain: float,
+                          imu_cutoff_hz: float | None, period: float) -> list[tuple]:
+    """The first-order stages [1/s] (3 force gains each) of an observer's nominal force
+    dynamics, as :class:`OracleFilter` runs them at ``period`` [s]: the momentum observer's
+    K_0 (its force part, ``momentum_gain[3:]``); for the IMU-based kinds, the accelerometer's
+    low-pass of ``imu_cutoff_hz`` (None: an ideal IMU, no filter) as the exact discrete
+    first-order stage (1 - exp(-2 pi f_c dt)) / dt, then their own ``acceleration_gain``.
+    """
+    if kind == "momentum":
+        return [tuple(float(k) for k in list(momentum_gain)[3:])]
+    stages = []
+    if imu_cutoff_hz is not None:
+        k = (1.0 - math.exp(-2.0 * math.pi * imu_cutoff_hz * period)) / period
+        stages.append((k, k, k))
+    return stages + [(float(acceleration_gain),) * 3]
+
+
 class OracleFilter(LeafSystem):
     """The oracle's update: one input, the 25-vector [plant state (13), contact wrench
     [tau; F] in W (6), F_aero_W (3), F_tether_W (3)], read once a control period.
 
-    State (6): [F_inte_filt, F_dist_filt] in B [N]. The arithmetic is on Python floats (six
-    components: numpy's per-call overhead would dominate), :func:`observer_response_step`
-    component by component.
+    ``gain`` is one stage's 3 force gains [1/s] or, as ``stages``, a list of them: a cascade
+    of first-order stages, each :func:`observer_response_step` on the one before it (the
+    IMU-based observers' nominal force dynamics are the IMU's low-pass, then their own
+    filter: :func:`observer_force_stages`). State (6 per stage): [F_inte_filt, F_dist_filt]
+    in B [N] of each stage; the outputs are the last stage's. The arithmetic is on Python
+    floats (six components: numpy's per-call overhead would dominate).
 
     .. pydrake_system::
         name: OracleFilter
@@ -59,18 +81,22 @@ class OracleFilter(LeafSystem):
 
     SIZE = 13 + 6 + 3 + 3
 
-    def __init__(self, *, gain, period: float):
+    def __init__(self, *, gain=None, period: float, stages=None):
         super().__init__()
-        self._K = tuple(float(k) for k in list(gain) * 2)
+        stages = [gain] if stages is None else list(stages)
+        self._K = [tuple(float(k) for k in list(g) * 2) for g in stages]
         self._dt = float(period)
         self._input = self.DeclareVectorInputPort("true_forces", self.SIZE)
-        self.DeclareDiscreteState(6)
+        last = 6 * (len(stages) - 1)
+        self.DeclareDiscreteState(6 * len(stages))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort(
-            "F_inte_filt", 3, lambda c, o: o.set_value(c.get_discrete_state_vector().value()[:3]),
+            "F_inte_filt", 3,
+            lambda c, o: o.set_value(c.get_discrete_state_vector().value()[last:last + 3]),
             prerequisites_of_calc={self.xd_ticket()})
         self.DeclareVectorOutputPort(
-            "F_dist_filt", 3, lambda c, o: o.set_value(c.get_discrete_state_vector().value()[3:]),
+            "F_dist_filt", 3,
+            lambda c, o: o.set_value(c.get_discrete_state_vector().value()[last + 3:last + 6]),
             prerequisites_of_calc={self.xd_ticket()})
 
     def _update(self, context, discrete_state):
@@ -92,10 +118,13 @@ class OracleFilter(LeafSystem):
              ix + (r00 * ax + r10 * ay + r20 * az), iy + (r01 * ax + r11 * ay + r21 * az),
              iz + (r02 * ax + r12 * ay + r22 * az))
         dt = self._dt
-        discrete_state.set_value(0, [
-            y + dt * (k * (ui - y))
-            for y, ui, k in zip(context.get_discrete_state(0).value().tolist(), u, self._K,
-                                 strict=True)])
+        state = context.get_discrete_state(0).value().tolist()
+        new = []
+        for s, K in enumerate(self._K):  # each stage filters the one before it
+            y = state[6 * s:6 * s + 6]
+            u = [yi + dt * (k * (ui - yi)) for yi, ui, k in zip(y, u, K, strict=True)]
+            new += u
+        discrete_state.set_value(0, new)
 
 
 class ObserverOracle(Diagram):
@@ -120,11 +149,12 @@ class ObserverOracle(Diagram):
         - F_dist_filt
     """
 
-    def __init__(self, *, gain, period: float):
+    def __init__(self, *, gain=None, period: float, stages=None):
         super().__init__()
         builder = DiagramBuilder()
         mux = builder.AddNamedSystem("gather", Multiplexer([13, 6, 3, 3]))
-        update = builder.AddNamedSystem("oracle_filter", OracleFilter(gain=gain, period=period))
+        update = builder.AddNamedSystem(
+            "oracle_filter", OracleFilter(gain=gain, period=period, stages=stages))
         builder.Connect(mux.get_output_port(), update.get_input_port())
         for i, name in enumerate(("plant_state", "contact_wrench_W", "F_aero_W", "F_tether_W")):
             builder.ExportInput(mux.get_input_port(i), name)
