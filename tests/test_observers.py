@@ -198,3 +198,43 @@ def test_the_oracle_runs_each_kinds_stages_in_cascade():
     dist = oracle.GetOutputPort("F_dist_filt").Eval(context)
     np.testing.assert_allclose(inte, y2, rtol=1e-12)
     np.testing.assert_allclose(dist, y2 * (u[16:19] + u[19:22]) / u[16:19], rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["acceleration", "hybrid"])
+def test_the_blocks_update_is_the_pure_functions_composed(kind):
+    """One update of the block (Python floats) against acceleration_force,
+    momentum_torque_step / rate_torque and first_order_step (numpy) on random inputs."""
+    from hexsep.physics.kinematics import rotation_from_quaternion
+    from hexsep.systems.acceleration_observer import first_order_step, momentum_torque_step
+
+    rng = np.random.default_rng(7)
+    h = HexarotorParams()
+    M = hexarotor_allocation(h)
+    R_BS = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    R_BS *= np.sign(np.linalg.det(R_BS))
+    p_BS = rng.normal(size=3) * 0.05
+    inertia = np.diag(h.inertia)
+    observer = AccelerationObserver(kind=kind, M_model=M, mass=h.mass, inertia=inertia,
+                                    acceleration_gain=50.0, momentum_gain=[15.0] * 6,
+                                    period=0.0025, R_BS=R_BS, p_BS=p_BS)
+    context = observer.CreateDefaultContext()
+    q = rng.normal(size=4)
+    x = np.r_[q, rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)]
+    speeds, f_S = rng.uniform(600, 900, size=6), rng.normal(size=3) + [0, 0, G]
+    xd = rng.normal(size=9)
+    observer.GetInputPort("plant_state").FixValue(context, x)
+    observer.GetInputPort("rotor_speeds").FixValue(context, speeds)
+    observer.GetInputPort("accel").FixValue(context, f_S)
+    observer.GetInputPort("gyro").FixValue(context, np.zeros(3))
+    context.SetDiscreteState(xd)
+    new = observer.EvalUniquePeriodicDiscreteUpdate(context).value()
+    w_B = rotation_from_quaternion(q).T @ x[7:10]
+    F = acceleration_force(f_S, w_B, speeds, R_BS=R_BS, p_BS=p_BS, M=M, mass=h.mass)
+    expected = first_order_step(xd[:3], F, 50.0, 0.0025)
+    if kind == "hybrid":
+        torque = momentum_torque_step(xd[3:6], xd[6:9], speeds, inertia=inertia, M=M,
+                                      K_0=np.full(3, 15.0), dt=0.0025)
+    else:
+        torque = first_order_step(xd[3:6], rate_torque(w_B, xd[6:9], speeds, inertia=inertia,
+                                                       M=M, dt=0.0025), 50.0, 0.0025)
+    np.testing.assert_allclose(new, np.r_[expected, torque, w_B], rtol=1e-12, atol=1e-12)

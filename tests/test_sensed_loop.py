@@ -86,13 +86,14 @@ def test_a_block_wired_to_the_plant_is_caught():
     ("{sensors: {esc: {pole_pairs: -1}}}", "sensors.esc.pole_pairs"),
     ("{sensors: {esc: {pole_pairs: 2.5}}}", "sensors.esc.pole_pairs"),
     ("{sensors: {ideal: maybe}}", "sensors.ideal"),
+    ("{sensors: {ideal: true, imu: {vibration: -1.0}}}", "sensors.imu.vibration"),
     ("{observer: {kind: kalman}}", "observer.kind"),
     ("{observer: {acceleration_gain: 0.0}}", "observer.acceleration_gain"),
     ("{observer: {acceleration_gain: 1000.0}}", "observer.acceleration_gain"),
 ])
 def test_bad_sensor_and_observer_fields_are_refused_naming_them(snippet, field):
     with pytest.raises(ConfigError) as error:
-        LoadScenario("wind_45", overrides=[snippet])
+        LoadScenario("wind_45", overrides=[SENSED, snippet])
     message = str(error.value)
     assert field in message and "\n" not in message, message
 
@@ -124,3 +125,12 @@ def test_a_sensed_flight_hovers_and_its_state_is_the_truth_with_the_stated_noise
     assert hovering.sum() > 5
     assert np.std(error[:, hovering]) == pytest.approx(e.position_noise, rel=0.5)
     assert not np.array_equal(logs["sensed_rotor_speeds"], logs["rotor_speeds"])
+
+
+def test_ideal_sensors_take_any_plant_step():
+    """An ideal sensor reads at every plant step: its stated rate is not checked against a
+    2 ms plant (the speed benchmark's), while the same rate with the sensors in the loop is."""
+    step = "{plant: {time_step: 0.002}, controller: {period: 0.002}}"
+    LoadScenario("wind_45", overrides=[step])
+    with pytest.raises(ConfigError, match="sensors.imu.sample_period"):
+        LoadScenario("wind_45", overrides=[step, SENSED])

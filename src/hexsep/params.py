@@ -554,8 +554,9 @@ def validate_sensors(p: SensorParams, *, time_step: float, end: float,
     plant step ``time_step`` [s] (the plant's state changes only once a step: a sensor between
     steps would read the same sample twice), the latency shorter than the run (``end`` [s]),
     cutoffs below the Nyquist rate of the sensor's period, a mounting pose of 3 finite
-    numbers each. Checked whether or not ``ideal`` is set (a scenario that turns it off
-    then runs)."""
+    numbers each. The values are checked whether or not ``ideal`` is set; the periods and
+    the latency against the plant step only when the sensors are in the loop (``ideal``
+    false: an ideal sensor reads at every step, whatever its stated rate)."""
     if not isinstance(p.ideal, bool):
         raise ConfigError(f"{prefix}.ideal must be true or false, got {p.ideal!r}")
     for name, bound in MAX_SENSOR_NOISE.items():
@@ -566,12 +567,17 @@ def validate_sensors(p: SensorParams, *, time_step: float, end: float,
             raise ConfigError(f"{prefix}.{name} {value!r}: allowed: 0 to {bound:g}")
     for section in ("imu", "state_estimate", "esc"):
         period = getattr(p, section).sample_period
-        _check_steps(period, time_step, f"{prefix}.{section}.sample_period", minimum=1)
-        if period > MAX_SENSOR_PERIOD:
-            raise ConfigError(f"{prefix}.{section}.sample_period {period:g} s: allowed: "
-                              f"{time_step:g} to {MAX_SENSOR_PERIOD:g} s")
+        if not (isinstance(period, (int, float)) and math.isfinite(period)
+                and 0.0 < period <= MAX_SENSOR_PERIOD):
+            raise ConfigError(f"{prefix}.{section}.sample_period {period!r} s: allowed: "
+                              f"above 0 up to {MAX_SENSOR_PERIOD:g} s")
+        if not p.ideal:
+            _check_steps(period, time_step, f"{prefix}.{section}.sample_period", minimum=1)
     latency = p.state_estimate.latency
-    _check_steps(latency, time_step, f"{prefix}.state_estimate.latency", minimum=0)
+    if not (isinstance(latency, (int, float)) and math.isfinite(latency) and latency >= 0.0):
+        raise ConfigError(f"{prefix}.state_estimate.latency {latency!r} s: allowed: 0 or more")
+    if not p.ideal:
+        _check_steps(latency, time_step, f"{prefix}.state_estimate.latency", minimum=0)
     if latency >= end:
         raise ConfigError(f"{prefix}.state_estimate.latency {latency:g} s is not shorter than "
                           f"the {end:g} s run: nothing would arrive before it ends")

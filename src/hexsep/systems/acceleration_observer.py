@@ -28,8 +28,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from hexsep.physics.kinematics import rotation_from_quaternion
-
 ACCELERATION_KINDS = ("acceleration", "hybrid")
 
 
@@ -115,6 +113,9 @@ class AccelerationObserver(LeafSystem):
         self._dt = float(period)
         self._R_BS = np.eye(3) if R_BS is None else np.asarray(R_BS, dtype=float)
         self._p_BS = np.zeros(3) if p_BS is None else np.asarray(p_BS, dtype=float)
+        self._p_BS_floats = tuple(self._p_BS.tolist())
+        self._inertia_floats = tuple(tuple(row) for row in self._inertia.tolist())
+        self._K_0_floats = tuple(self._K_0.tolist())
         self._state = self.DeclareVectorInputPort("plant_state", 13)
         self._speeds = self.DeclareVectorInputPort("rotor_speeds", 6)
         self._accel = self.DeclareVectorInputPort("accel", 3)
@@ -130,10 +131,6 @@ class AccelerationObserver(LeafSystem):
             "force_hat", 3, lambda c, o: o.set_value(c.get_discrete_state_vector().value()[:3]),
             prerequisites_of_calc={self.xd_ticket()})
 
-    def _body_rate(self, context) -> np.ndarray:
-        x = self._state.Eval(context)
-        return rotation_from_quaternion(x[0:4]).T @ x[7:10]
-
     def _torque(self, xd: np.ndarray) -> np.ndarray:
         if self._kind == "hybrid":  # tau_hat = K_0 (I w - delta), w from the last update
             return self._K_0 * (self._inertia @ xd[6:9] - xd[3:6])
@@ -144,18 +141,46 @@ class AccelerationObserver(LeafSystem):
         output.set_value(np.concatenate([self._torque(xd), xd[:3]]))
 
     def _update(self, context, discrete_state):
-        xd = context.get_discrete_state_vector().value()
-        w_B = self._body_rate(context)
-        w = self._speeds.Eval(context)
-        F = acceleration_force(self._accel.Eval(context), w_B, w, R_BS=self._R_BS,
-                               p_BS=self._p_BS, M=self._M, mass=self._mass)
-        new = xd.copy()
-        new[:3] = first_order_step(xd[:3], F, self._K_a, self._dt)
+        # observer_step's composition (acceleration_force, momentum_torque_step / rate_torque,
+        # first_order_step) on Python floats: numpy's per-call overhead on 3-vectors would
+        # dominate at the control rate (tests/test_observers.py checks them equal).
+        xd = context.get_discrete_state_vector().value().tolist()
+        x = self._state.Eval(context).tolist()
+        qw, qx, qy, qz = x[0:4]
+        n = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
+        r00, r01 = 1 - n * (qy * qy + qz * qz), n * (qx * qy - qw * qz)
+        r02, r10 = n * (qx * qz + qw * qy), n * (qx * qy + qw * qz)
+        r11, r12 = 1 - n * (qx * qx + qz * qz), n * (qy * qz - qw * qx)
+        r20, r21 = n * (qx * qz - qw * qy), n * (qy * qz + qw * qx)
+        r22 = 1 - n * (qx * qx + qy * qy)
+        ox, oy, oz = x[7:10]
+        w_B = (r00 * ox + r10 * oy + r20 * oz, r01 * ox + r11 * oy + r21 * oz,
+               r02 * ox + r12 * oy + r22 * oz)
+        speeds = self._speeds.Eval(context)
+        W_p = (self._M @ (np.abs(speeds) * speeds)).tolist()
+        f_B = (self._R_BS @ self._accel.Eval(context)).tolist()
+        c = _cross(w_B, _cross(w_B, self._p_BS_floats))
+        m, dt, K_a = self._mass, self._dt, self._K_a
+        F = [m * (f_B[i] - c[i]) - W_p[3 + i] for i in range(3)]
+        new = [xd[i] + dt * (K_a * (F[i] - xd[i])) for i in range(3)]
+        inertia = self._inertia_floats
         if self._kind == "hybrid":  # the momentum of the last update: see the class doc
-            new[3:6] = momentum_torque_step(xd[3:6], xd[6:9], w, inertia=self._inertia,
-                                            M=self._M, K_0=self._K_0, dt=self._dt)
+            w_prev = xd[6:9]
+            P = [sum(inertia[i][j] * w_prev[j] for j in range(3)) for i in range(3)]
+            gyro = _cross(w_prev, P)
+            K_0 = self._K_0_floats
+            new += [xd[3 + i] + dt * (-gyro[i] + W_p[i] + K_0[i] * (P[i] - xd[3 + i]))
+                    for i in range(3)]
         else:
-            tau = rate_torque(w_B, xd[6:9], w, inertia=self._inertia, M=self._M, dt=self._dt)
-            new[3:6] = first_order_step(xd[3:6], tau, self._K_a, self._dt)
-        new[6:9] = w_B
-        discrete_state.set_value(0, new)
+            Iw = [sum(inertia[i][j] * w_B[j] for j in range(3)) for i in range(3)]
+            gyro = _cross(w_B, Iw)
+            dw = [w_B[j] - xd[6 + j] for j in range(3)]
+            tau = [sum(inertia[i][j] * dw[j] for j in range(3)) / dt + gyro[i] - W_p[i]
+                   for i in range(3)]
+            new += [xd[3 + i] + dt * (K_a * (tau[i] - xd[3 + i])) for i in range(3)]
+        discrete_state.set_value(0, new + list(w_B))
+
+
+def _cross(a, b) -> tuple[float, float, float]:
+    """a x b of two 3-sequences, on Python floats."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])

@@ -1,0 +1,110 @@
+"""The observers' gain trade-off, measured: lag, own error and total per observer kind and gain.
+
+    python scripts/observer_gains.py OUT [--scenarios gust_45 wind_shift wind_ramp]
+        [--seeds 1] [--jobs 2]
+
+Each run is a closed-loop `hexsep simulate` of the scenario (its seed, then seed + 1, ...)
+with the observer and sensors of one row of the grid below and the scenario's in-loop method
+(the project's default, lever_arm). Over state-3 it takes the error budget of that method's
+estimate (``hexsep.metrics.error_budget``: lag, the observer's own error, the remainder,
+total; RMS over the three axes, N), with the sensors ideal and as sensed (``sensors:
+{ideal: false}``). Writes OUT/observer_gains.json and OUT/REPORT.md (the table per scenario
+and its mean over them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+GRID = [  # (kind, gain [1/s]): the momentum observer's K_0, the IMU-based ones' K_a
+    ("momentum", 15.0), ("momentum", 30.0), ("momentum", 60.0),
+    ("hybrid", 10.0), ("hybrid", 20.0), ("hybrid", 40.0), ("hybrid", 80.0),
+    ("acceleration", 20.0),
+]
+SENSORS = ("ideal", "sensed")
+
+
+def overrides(kind: str, gain: float, sensors: str) -> list[str]:
+    """The YAML overrides of one grid cell."""
+    if kind == "momentum":
+        observer = f"{{observer: {{kind: momentum, gain: {[gain] * 6}}}}}"
+    else:
+        observer = f"{{observer: {{kind: {kind}, acceleration_gain: {gain}}}}}"
+    return [observer, f"{{sensors: {{ideal: {'true' if sensors == 'ideal' else 'false'}}}}}"]
+
+
+def run(cell: tuple) -> dict:
+    """One run: the budget of the in-loop method over state-3, and the run's wall time."""
+    from hexsep.metrics import error_budget
+    from hexsep.scenario import LoadScenario
+    from hexsep.simulate import Simulate
+
+    scenario_name, seed_offset, kind, gain, sensors = cell
+    s = LoadScenario(scenario_name, overrides=overrides(kind, gain, sensors))
+    s.seed += seed_offset
+    start = time.perf_counter()
+    result = Simulate(s, plots=False, replay_methods=False)
+    wall = time.perf_counter() - start
+    series = result.series
+    budget = error_budget(series, series["F_inte_hat"])
+    return {"scenario": scenario_name, "seed": s.seed, "kind": kind, "gain": gain,
+            "sensors": sensors, "method": s.separation.method, "wall_time": wall,
+            **{term: budget[term]["total"] for term in ("lag", "observer", "remainder")},
+            "total": budget["total"]["total"]}
+
+
+def table(rows: list[dict], sensors: str, scenarios: list[str]) -> list[str]:
+    """Markdown rows: one per grid cell, the scenarios' totals and the mean's terms."""
+    head = ["kind", "gain [1/s]"] + [f"{s} total" for s in scenarios] + [
+        "mean lag", "mean observer", "mean remainder", "mean total"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for kind, gain in GRID:
+        cells = [r for r in rows if r["kind"] == kind and r["gain"] == gain
+                 and r["sensors"] == sensors]
+        if not cells:
+            continue
+        per = [np.mean([r["total"] for r in cells if r["scenario"] == s]) for s in scenarios]
+        mean = {k: np.mean([r[k] for r in cells]) for k in ("lag", "observer", "remainder",
+                                                            "total")}
+        lines.append("| " + " | ".join([kind, f"{gain:g}"] + [f"{v:.3f}" for v in per] + [
+            f"{mean[k]:.3f}" for k in ("lag", "observer", "remainder", "total")]) + " |")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("out")
+    parser.add_argument("--scenarios", nargs="+", default=["gust_45", "wind_shift", "wind_ramp"])
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    cells = [(sc, k, kind, gain, sensors) for sc in args.scenarios for k in range(args.seeds)
+             for kind, gain in GRID for sensors in SENSORS]
+    start = time.perf_counter()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        rows = list(pool.map(run, cells))
+    wall = time.perf_counter() - start
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    command = ("python scripts/observer_gains.py " + args.out + " --scenarios "
+               + " ".join(args.scenarios) + f" --seeds {args.seeds} --jobs {args.jobs}")
+    (out / "observer_gains.json").write_text(json.dumps(
+        {"command": command, "wall_time": wall, "grid": GRID, "rows": rows}, indent=1))
+    report = ["# Observer gains: lag, own error and total", "",
+              f"`{command}` ({len(rows)} runs, {wall:.0f} s wall). In-loop method "
+              f"{rows[0]['method']}; RMS over the three axes over state-3, N; the mean over "
+              f"{len(args.scenarios)} scenarios x {args.seeds} seed(s).", ""]
+    for sensors in SENSORS:
+        report += [f"## Sensors {sensors}", ""] + table(rows, sensors, args.scenarios) + [""]
+    (out / "REPORT.md").write_text("\n".join(report))
+    print("\n".join(report))
+
+
+if __name__ == "__main__":
+    main()
