@@ -87,6 +87,7 @@ def test_a_block_wired_to_the_plant_is_caught():
     ("{sensors: {esc: {pole_pairs: 2.5}}}", "sensors.esc.pole_pairs"),
     ("{sensors: {ideal: maybe}}", "sensors.ideal"),
     ("{sensors: {ideal: true, imu: {vibration: -1.0}}}", "sensors.imu.vibration"),
+    ("{separation: {sample_period: 0.005}}", "separation.sample_period"),
     ("{observer: {kind: kalman}}", "observer.kind"),
     ("{observer: {acceleration_gain: 0.0}}", "observer.acceleration_gain"),
     ("{observer: {acceleration_gain: 1000.0}}", "observer.acceleration_gain"),

@@ -357,6 +357,14 @@ def ValidateScenario(s: Scenario) -> None:
         raise ConfigError("observer.gain * controller.period must be < 1 for a stable observer")
     validate_observer(s.observer, period=c.period)
     validate_sensors(s.sensors, time_step=s.plant.time_step, end=_run_end(s))
+    slowest = max(s.sensors.state_estimate.sample_period, s.sensors.esc.sample_period)
+    if not s.sensors.ideal and s.separation.sample_period < slowest - 1e-12:
+        raise ConfigError(
+            f"separation.sample_period {s.separation.sample_period:g} s is faster than the "
+            f"sensors it reads (the state estimate every "
+            f"{s.sensors.state_estimate.sample_period:g} s, the ESC telemetry every "
+            f"{s.sensors.esc.sample_period:g} s): it would read the same sample twice; "
+            f"allowed: >= {slowest:g} s")
     t = s.trajectory
     for name in [
         "takeoff_duration",
