@@ -8,8 +8,9 @@ with the observer and sensors of one row of the grid below and the scenario's in
 (the project's default, lever_arm). Over state-3 it takes the error budget of that method's
 estimate (``hexsep.metrics.error_budget``: lag, the observer's own error, the remainder,
 total; RMS over the three axes, N), with the sensors ideal and as sensed (``sensors:
-{ideal: false}``). Writes OUT/observer_gains.json and OUT/REPORT.md (the table per scenario
-and its mean over them).
+{ideal: false}``), and when the separation's calibration began against the first contact
+(a noisy observed force can trigger it in free flight). Writes OUT/observer_gains.json and
+OUT/REPORT.md (the table per scenario and its mean over them).
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def run(cell: tuple) -> dict:
     """One run: the budget of the in-loop method over state-3, and the run's wall time."""
     from hexsep.metrics import error_budget
     from hexsep.scenario import LoadScenario
+    from hexsep.separation.phases import CALIBRATION
     from hexsep.simulate import Simulate
 
     scenario_name, seed_offset, kind, gain, sensors = cell
@@ -53,8 +55,13 @@ def run(cell: tuple) -> dict:
     wall = time.perf_counter() - start
     series = result.series
     budget = error_budget(series, series["F_inte_hat"])
+    calibration = np.flatnonzero(np.asarray(series["phase"]) >= CALIBRATION)
+    contact = np.flatnonzero(np.linalg.norm(np.asarray(series["F_inte"]), axis=1) > 0.0)
     return {"scenario": scenario_name, "seed": s.seed, "kind": kind, "gain": gain,
             "sensors": sensors, "method": s.separation.method, "wall_time": wall,
+            "calibration_start": float(series["t"][calibration[0]]) if len(calibration)
+            else None,
+            "first_contact": float(series["t"][contact[0]]) if len(contact) else None,
             **{term: budget[term]["total"] for term in ("lag", "observer", "remainder")},
             "total": budget["total"]["total"]}
 
@@ -102,6 +109,15 @@ def main() -> None:
               f"{len(args.scenarios)} scenarios x {args.seeds} seed(s).", ""]
     for sensors in SENSORS:
         report += [f"## Sensors {sensors}", ""] + table(rows, sensors, args.scenarios) + [""]
+    early = [r for r in rows if r["calibration_start"] is not None and r["first_contact"]
+             is not None and r["calibration_start"] < r["first_contact"]]
+    report += ["## Calibration begun before the contact", "",
+               "The contact trigger (a jump of the observed force over the hover baseline) "
+               "fired in free flight in these runs:", ""]
+    report += [f"- {r['scenario']}, {r['kind']} {r['gain']:g}, {r['sensors']}: calibration at "
+               f"{r['calibration_start']:.2f} s, first contact {r['first_contact']:.2f} s, total "
+               f"{r['total']:.3f} N" for r in early] or ["- none"]
+    report.append("")
     (out / "REPORT.md").write_text("\n".join(report))
     print("\n".join(report))
 
