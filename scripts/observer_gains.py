@@ -8,8 +8,9 @@ with the observer and sensors of one row of the grid below and the scenario's in
 (the project's default, lever_arm). Over state-3 it takes the error budget of that method's
 estimate (``hexsep.metrics.error_budget``: lag, the observer's own error, the remainder,
 total; RMS over the three axes, N), with the sensors ideal and as sensed (``sensors:
-{ideal: false}``), and when the separation's calibration began against the first contact
-(a noisy observed force can trigger it in free flight). Writes OUT/observer_gains.json and
+{ideal: false}``, with the contact trigger's hold of SENSED_CONTACT_HOLD), and when the
+separation's calibration began against the first contact (a noisy observed force can
+trigger it in free flight). Writes OUT/observer_gains.json and
 OUT/REPORT.md (the table per scenario and its mean over them).
 """
 
@@ -29,6 +30,7 @@ GRID = [  # (kind, gain [1/s]): the momentum observer's K_0, the IMU-based ones'
     ("acceleration", 20.0),
 ]
 SENSORS = ("ideal", "sensed")
+SENSED_CONTACT_HOLD = 0.25  # [s] separation.contact_hold of the sensed runs (5 samples)
 
 
 def overrides(kind: str, gain: float, sensors: str) -> list[str]:
@@ -37,7 +39,11 @@ def overrides(kind: str, gain: float, sensors: str) -> list[str]:
         observer = f"{{observer: {{kind: momentum, gain: {[gain] * 6}}}}}"
     else:
         observer = f"{{observer: {{kind: {kind}, acceleration_gain: {gain}}}}}"
-    return [observer, f"{{sensors: {{ideal: {'true' if sensors == 'ideal' else 'false'}}}}}"]
+    if sensors == "ideal":
+        return [observer, "{sensors: {ideal: true}}"]
+    # The sensed observed force is noisy: the contact trigger waits for its jump to last.
+    return [observer, "{sensors: {ideal: false}}",
+            f"{{separation: {{contact_hold: {SENSED_CONTACT_HOLD}}}}}"]
 
 
 def run(cell: tuple) -> dict:
@@ -106,7 +112,9 @@ def main() -> None:
     report = ["# Observer gains: lag, own error and total", "",
               f"`{command}` ({len(rows)} runs, {wall:.0f} s wall). In-loop method "
               f"{rows[0]['method']}; RMS over the three axes over state-3, N; the mean over "
-              f"{len(args.scenarios)} scenarios x {args.seeds} seed(s).", ""]
+              f"{len(args.scenarios)} scenarios x {args.seeds} seed(s). The sensed runs' "
+              f"contact trigger waits {SENSED_CONTACT_HOLD:g} s for the jump to last "
+              f"(separation.contact_hold).", ""]
     for sensors in SENSORS:
         report += [f"## Sensors {sensors}", ""] + table(rows, sensors, args.scenarios) + [""]
     early = [r for r in rows if r["calibration_start"] is not None and r["first_contact"]

@@ -173,6 +173,29 @@ def test_phase_logic_windows_and_trigger():
     assert state.calibration_start == pytest.approx(31 * T_S)
 
 
+def test_the_contact_hold_ignores_a_short_jump_and_starts_after_a_long_one():
+    """With a hold of 2 samples: a jump of 2 samples is noise (the hover goes on, and those
+    samples are not in its baseline), a jump of 3 samples starts the calibration at its third
+    sample; with no hold the first short jump would have started it."""
+    config = PhaseConfig(hover_start=0.0, calibration_samples=2, contact_threshold=1.0,
+                         contact_hold_samples=2)
+    F = [0.0] * 5 + [2.0] * 2 + [0.0] * 3 + [2.0] * 4
+    state, phases = PhaseState(), []
+    for k, F_y in enumerate(F):
+        phase, state = next_phase(config, state, k * T_S, np.array([0.0, F_y, 0.0]))
+        phases.append(phase)
+        if k == 9:
+            assert len(state.hover_F_y) == 8 and not state.hover_F_y.any()
+    assert phases[:12] == [HOVER] * 12
+    assert phases[12:] == [CALIBRATION] * 2
+    assert state.calibration_start == pytest.approx(12 * T_S)
+    no_hold = PhaseConfig(hover_start=0.0, calibration_samples=2, contact_threshold=1.0)
+    state = PhaseState()
+    for k, F_y in enumerate(F[:6]):
+        phase, state = next_phase(no_hold, state, k * T_S, np.array([0.0, F_y, 0.0]))
+    assert phase == CALIBRATION and state.calibration_start == pytest.approx(5 * T_S)
+
+
 def test_sample_record_views():
     r = make_record(0.0, 0, np.arange(6.0), np.zeros(6), np.array([0.0, 0.0, 0.0, 1.0]),
                     np.zeros(3), np.zeros(3))

@@ -88,6 +88,8 @@ def test_a_block_wired_to_the_plant_is_caught():
     ("{sensors: {ideal: maybe}}", "sensors.ideal"),
     ("{sensors: {ideal: true, imu: {vibration: -1.0}}}", "sensors.imu.vibration"),
     ("{separation: {sample_period: 0.005}}", "separation.sample_period"),
+    ("{separation: {contact_hold: -1.0}}", "separation.contact_hold"),
+    ("{separation: {contact_hold: 60.0}}", "separation.contact_hold"),
     ("{observer: {kind: kalman}}", "observer.kind"),
     ("{observer: {acceleration_gain: 0.0}}", "observer.acceleration_gain"),
     ("{observer: {acceleration_gain: 1000.0}}", "observer.acceleration_gain"),

@@ -132,6 +132,9 @@ class ForceControlParams:
     loss_time: float = 0.2  # [s] time below the threshold before the loop stops
 
 
+MAX_CONTACT_HOLD = 5.0
+"""[s] the longest the contact trigger may wait for a jump to last."""
+
 OBSERVER_KINDS = ("momentum", "acceleration", "hybrid")
 """The wrench observers (docs/methods.md, "Observers"): the thesis's momentum observer
 (eq. 2.4-2.5), the acceleration-based estimate (force from the accelerometer, torque from the
@@ -162,6 +165,9 @@ class SeparationParams:
     calibration_duration: float = 15.0  # [s] length of state-2
     trigger: str = "contact"  # "contact" (from the observed force) or "scheduled"
     contact_threshold: float = 1.0  # [N] jump of F_obse along body +y over the hover baseline
+    # [s] how long the jump must last before the calibration starts (0: at its first sample,
+    # the thesis's rule; a noisy observed force, as with sensed signals, needs a hold)
+    contact_hold: float = 0.0
     scheduled_time: float = 0.0  # [s] start of calibration when trigger is "scheduled"
 
 
@@ -394,6 +400,9 @@ def ValidateScenario(s: Scenario) -> None:
         raise ConfigError("separation.calibration_duration must be > 0 [s]")
     if not (math.isfinite(sp.contact_threshold) and sp.contact_threshold > 0):
         raise ConfigError("separation.contact_threshold must be > 0 [N]")
+    if not (math.isfinite(sp.contact_hold) and 0.0 <= sp.contact_hold <= MAX_CONTACT_HOLD):
+        raise ConfigError(f"separation.contact_hold {sp.contact_hold!r} s: allowed: 0 to "
+                          f"{MAX_CONTACT_HOLD:g} s")
     try:
         validate_estimator_params(s.estimator)
     except ValueError as e:

@@ -53,6 +53,9 @@ class PhaseConfig:
     trigger: str = "contact"  # "contact" or "scheduled"
     contact_threshold: float = 1.0  # [N] jump of F_y over the hover mean
     scheduled_time: float = 0.0  # [s] start of calibration with the scheduled trigger
+    # [-] samples beyond the first that the jump must last before the calibration starts
+    # (0: at the first sample, the thesis's rule)
+    contact_hold_samples: int = 0
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,7 @@ class PhaseState:
     calibration_start: float = float("nan")  # [s]
     hover_F_y: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [N] hover samples' F_y
     calibration_count: int = 0  # [-] calibration samples taken so far
+    contact_count: int = 0  # [-] consecutive samples beyond the threshold, still in hover
 
     def __deepcopy__(self, memo):
         return self  # immutable: arrays are replaced, never edited
@@ -79,7 +83,8 @@ def phase_config(scenario) -> PhaseConfig:
         hover_start=hover_window_start(scenario.trajectory),
         calibration_samples=calibration_samples(sp.calibration_duration, sp.sample_period),
         sample_period=sp.sample_period, trigger=sp.trigger,
-        contact_threshold=sp.contact_threshold, scheduled_time=sp.scheduled_time)
+        contact_threshold=sp.contact_threshold, scheduled_time=sp.scheduled_time,
+        contact_hold_samples=round(sp.contact_hold / sp.sample_period))
 
 
 def calibration_samples(calibration_duration: float, sample_period: float) -> int:
@@ -114,10 +119,16 @@ def next_phase(config: PhaseConfig, state: PhaseState, t: float,
         if config.trigger == "scheduled":
             start = reached(t, config.scheduled_time, config.sample_period)
         else:
-            start = finite and contact_detected(F_obse, state.hover_F_y, config.contact_threshold)
+            jump = finite and contact_detected(F_obse, state.hover_F_y, config.contact_threshold)
+            if jump and state.contact_count < config.contact_hold_samples:
+                # Beyond the threshold, not yet for long enough: still the hover, and not
+                # part of its baseline either (it may be the contact).
+                return HOVER, replace(state, contact_count=state.contact_count + 1)
+            start = jump
         if not start:
             if finite:
-                state = replace(state, hover_F_y=np.append(state.hover_F_y, F_obse[1]))
+                state = replace(state, hover_F_y=np.append(state.hover_F_y, F_obse[1]),
+                                contact_count=0)
             return HOVER, state
         state = replace(state, phase=CALIBRATION, calibration_start=float(t))
     if state.phase == CALIBRATION:
