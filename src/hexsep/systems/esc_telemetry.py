@@ -52,7 +52,11 @@ class EscTelemetry(LeafSystem):
         initial[0] = -1.0
         self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-        self.DeclareVectorOutputPort("rotor_speeds", 6, self._calc_speeds)
+        # It changes with the sample index (time), its stored sample and the input only.
+        self.DeclareVectorOutputPort(
+            "rotor_speeds", 6, self._calc_speeds,
+            prerequisites_of_calc={self.time_ticket(), self.xd_ticket(),
+                                   self._speeds.ticket()})
 
     def _sample_index(self, context) -> int:
         return math.floor(context.get_time() / self._period + 1e-9)

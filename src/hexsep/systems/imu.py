@@ -145,9 +145,11 @@ class ImuReadout(LeafSystem):
         initial[_BIAS] = np.repeat([params.accel_bias, params.gyro_bias], 3) * once[6:12]
         self.DeclareDiscreteState(initial)
         self.DeclarePeriodicUnrestrictedUpdateEvent(time_step, 0.0, self._update)
+        # The sample does not read the rotor speeds of its own step (the vibration uses the
+        # ones stored at the step before): it changes with the state and the readings only.
         self._sample = DeclareArrayCache(
             self, "sample", _STATE_SIZE, self._calc_sample,
-            {self.xd_ticket(), self.all_input_ports_ticket()})
+            {self.xd_ticket(), self._accel.ticket(), self._gyro.ticket()})
         self.DeclareVectorOutputPort(
             "accel", 3, lambda c, o: o.set_value(self._sample.Eval(c)[_ACCEL]),
             prerequisites_of_calc={self._sample.ticket()})
@@ -196,7 +198,12 @@ class ImuReadout(LeafSystem):
     def _calc_sample(self, context) -> np.ndarray:
         state = context.get_discrete_state(0).value()
         if (round(state[0]) + 1) % self._steps_per_sample == 0:
-            return self._step(state, *self._inputs(context))
+            u = np.concatenate([self._accel.Eval(context), self._gyro.Eval(context)])
+            # After the first step w only sets the next step's stored speeds, which no output
+            # reads; the first step's vibration uses its own.
+            first = round(state[0]) < 0
+            return self._step(state, u, self._speeds.Eval(context) if first else
+                              state[_W_PREV])
         return state.copy()
 
     def _update(self, context, state):
