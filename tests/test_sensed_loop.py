@@ -82,6 +82,8 @@ def test_a_block_wired_to_the_plant_is_caught():
     ("{sensors: {state_estimate: {latency: 500.0}}}", "sensors.state_estimate.latency"),
     ("{sensors: {state_estimate: {position_noise: .nan}}}",
      "sensors.state_estimate.position_noise"),
+    ("{sensors: {state_estimate: {velocity_noise_time: -0.1}}}",
+     "sensors.state_estimate.velocity_noise_time"),
     ("{sensors: {esc: {sample_period: 0.0}}}", "sensors.esc.sample_period"),
     ("{sensors: {esc: {pole_pairs: -1}}}", "sensors.esc.pole_pairs"),
     ("{sensors: {esc: {pole_pairs: 2.5}}}", "sensors.esc.pole_pairs"),

@@ -506,7 +506,8 @@ def test_state_estimate_is_held_and_late_by_the_latency(steps_per_sample, latenc
 
 def test_state_estimate_noise_has_the_stated_stds():
     params = StateEstimateParams(sample_period=H, latency=0.0, position_noise=3e-3,
-                                 attitude_noise_deg=0.5, velocity_noise=0.02)
+                                 attitude_noise_deg=0.5, velocity_noise=0.02,
+                                 velocity_noise_time=0.0)
     x = np.concatenate([Q_TILTED, [1.0, 2.0, 3.0], [0.1, 0.2, -0.3], [0.5, -0.5, 0.25]])
     builder = DiagramBuilder()
     est = builder.AddSystem(StateEstimate(params, R_BS=np.eye(3), time_step=H, seed=11))
@@ -529,6 +530,37 @@ def test_state_estimate_noise_has_the_stated_stds():
         assert np.std(error) == pytest.approx(std, rel=tolerance)
         lag1 = np.corrcoef(error[:-1, 0], error[1:, 0])[0, 1]
         assert abs(lag1) < 4 / math.sqrt(n)  # white: each sample draws anew
+
+
+@pytest.mark.parametrize("steps_per_sample, latency_steps", [(1, 0), (2, 3)])
+def test_state_estimate_velocity_error_is_gauss_markov(steps_per_sample, latency_steps):
+    """With a correlation time tau the velocity error is a first-order Gauss-Markov process:
+    stationary std sigma, correlation exp(-dt / tau) between samples dt apart (the samples'
+    lag-1 correlation against exp(-T / tau) computed here), whatever the sample period and
+    latency; the position noise stays white."""
+    tau, sigma, T = 0.05, 0.02, steps_per_sample * H
+    params = StateEstimateParams(sample_period=T, latency=latency_steps * H,
+                                 position_noise=1e-3, attitude_noise_deg=0.0,
+                                 velocity_noise=sigma, velocity_noise_time=tau)
+    x = np.concatenate([Q_TILTED, [1.0, 2.0, 3.0], [0.1, 0.2, -0.3], [0.5, -0.5, 0.25]])
+    builder = DiagramBuilder()
+    est = builder.AddSystem(StateEstimate(params, R_BS=np.eye(3), time_step=H, seed=3))
+    for name, value in (("plant_state", x), ("gyro", np.zeros(3))):
+        source = builder.AddSystem(ConstantVectorSource(value))
+        builder.Connect(source.get_output_port(), est.GetInputPort(name))
+    log = LogVectorOutput(est.get_output_port(), builder, T)
+    simulator = Simulator(builder.Build())
+    n = 6000
+    simulator.AdvanceTo((n - 1) * T + latency_steps * H)
+    data = log.FindLog(simulator.get_context()).data().T[latency_steps + 1:]
+    error = data[:, 10:13] - x[10:13]
+    a = math.exp(-T / tau)
+    lag1 = np.mean([np.corrcoef(error[:-1, i], error[1:, i])[0, 1] for i in range(3)])
+    assert lag1 == pytest.approx(a, abs=4 * math.sqrt((1 - a * a) / (3 * len(error))))
+    effective = 3 * len(error) * (1 - a) / (1 + a)  # independent draws in the correlated series
+    assert np.std(error) == pytest.approx(sigma, rel=4 / math.sqrt(2 * effective))
+    position = data[:, 4:7] - x[4:7]
+    assert abs(np.corrcoef(position[:-1, 0], position[1:, 0])[0, 1]) < 4 / math.sqrt(len(data))
 
 
 # ESC telemetry ------------------------------------------------------------------------------

@@ -275,6 +275,9 @@ class StateEstimateParams:
     position_noise: float = 3.0e-4  # [m] std per axis
     attitude_noise_deg: float = 0.1  # [deg] std of the small rotation error per axis
     velocity_noise: float = 0.01  # [m/s] std per axis of the estimator's velocity
+    # [s] correlation time of that velocity error (a first-order Gauss-Markov process: an
+    # estimator fusing the IMU and the pose smooths its error over its fusion time); 0: white
+    velocity_noise_time: float = 0.2
 
 
 @dataclass
@@ -539,7 +542,8 @@ MAX_SENSOR_NOISE = {  # what a working sensor of each kind can be worse than, an
     "imu.accel_bias": 2.0, "imu.gyro_bias": 0.2,
     "imu.accel_bias_walk": 0.1, "imu.gyro_bias_walk": 0.05, "imu.vibration": 100.0,
     "state_estimate.position_noise": 0.1, "state_estimate.attitude_noise_deg": 10.0,
-    "state_estimate.velocity_noise": 1.0, "esc.noise": 100.0,
+    "state_estimate.velocity_noise": 1.0, "state_estimate.velocity_noise_time": 10.0,
+    "esc.noise": 100.0,
 }
 """Upper bounds of the sensors' noise fields (their units as in the dataclasses)."""
 

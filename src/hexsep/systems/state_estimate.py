@@ -3,7 +3,10 @@
 Every ``sample_period`` T the estimate takes the plant's state of ``latency`` earlier and
 adds Gaussian noise (:func:`hexsep.physics.sensing.noisy_pose_sample`): position
 + N(0, ``position_noise``) per axis; attitude times a small rotation in B of
-N(0, ``attitude_noise_deg``) per axis; velocity + N(0, ``velocity_noise``) per axis. The
+N(0, ``attitude_noise_deg``) per axis; velocity + a first-order Gauss-Markov error of
+stationary std ``velocity_noise`` and correlation time ``velocity_noise_time`` tau, advanced
+every plant step h as e_n = a e_n-1 + sqrt(1 - a^2) sigma xi_n, a = exp(-h / tau) (tau = 0:
+white, a new draw each step), starting from its stationary law. The
 angular velocity is the IMU's current gyroscope reading rotated into W with the estimated
 attitude, w_WB_W = R_WB_est R_BS gyro_S: the gyroscope is on the vehicle, without the
 motion-capture latency.
@@ -25,7 +28,7 @@ from hexsep.systems.caching import DeclareArrayCache
 STATE_ESTIMATE_NOISE_KEY = 0x5EED_0012
 """Mixed into the scenario seed for the state estimate's noise."""
 
-_POSE_SIZE = 10  # q_WB (w, x, y, z), p_WB, v_WB_W of one stored step
+_POSE_SIZE = 13  # q_WB (w, x, y, z), p_WB, v_WB_W and the velocity error of one stored step
 
 
 class StateEstimate(LeafSystem):
@@ -65,8 +68,11 @@ class StateEstimate(LeafSystem):
         self._R_BS = np.asarray(R_BS, dtype=float)
         self._noise = dict(position_noise=params.position_noise,
                            attitude_noise=math.radians(params.attitude_noise_deg),
-                           velocity_noise=params.velocity_noise)
-        self._noisy = any(v > 0.0 for v in self._noise.values())
+                           velocity_noise=0.0)  # the velocity's error is the process below
+        self._velocity_noise = float(params.velocity_noise)
+        tau = params.velocity_noise_time
+        self._a = math.exp(-time_step / tau) if tau > 0.0 else 0.0
+        self._noisy = self._velocity_noise > 0.0 or any(v > 0.0 for v in self._noise.values())
         self._key = (int(seed) ^ STATE_ESTIMATE_NOISE_KEY) & (2**64 - 1)
         self._plant_state = self.DeclareVectorInputPort("plant_state", 13)
         self._gyro = self.DeclareVectorInputPort("gyro", 3)
@@ -75,7 +81,7 @@ class StateEstimate(LeafSystem):
         self.DeclareDiscreteState(initial)
         self.DeclarePeriodicUnrestrictedUpdateEvent(time_step, 0.0, self._update)
         self._pose = DeclareArrayCache(
-            self, "pose", _POSE_SIZE, self._calc_pose,
+            self, "pose", 10, self._calc_pose,  # q, p, v: noisy_pose_sample's
             {self.xd_ticket(), self._plant_state.ticket()})
         self.DeclareVectorOutputPort(
             "state", 13, self._calc_state,
@@ -87,17 +93,32 @@ class StateEstimate(LeafSystem):
         s = P - P % self._steps_per_sample
         return max(s - self._latency_steps, 0)
 
+    def _velocity_error(self, buffer: np.ndarray, n: int, xi: np.ndarray) -> np.ndarray:
+        """e_n [m/s] from the stored e_n-1 (of step n - 1, the latest stored) and the draws
+        ``xi`` of step n; at n = 0 the stationary draw sigma xi_0."""
+        sigma = self._velocity_noise
+        if n == 0 or self._a == 0.0:
+            return sigma * xi[6:9]
+        start = 1 + ((n - 1) % self._slots) * _POSE_SIZE
+        previous = buffer[start + 10:start + 13]
+        return self._a * previous + math.sqrt(1.0 - self._a**2) * sigma * xi[6:9]
+
+    def _stored(self, x: np.ndarray, buffer: np.ndarray, n: int) -> np.ndarray:
+        """The slot of plant step n: its truth (q, p, v) and its velocity error."""
+        xi = telemetry_noise(self._key, n, 9) if self._noisy else np.zeros(9)
+        return np.concatenate([x[0:4], x[4:7], x[10:13], self._velocity_error(buffer, n, xi)])
+
     def _calc_pose(self, context) -> np.ndarray:
         buffer = context.get_discrete_state(0).value()
         j = self.sample_step(context)
         if j > round(buffer[0]):
-            x = self._plant_state.Eval(context)
-            truth = np.concatenate([x[0:4], x[4:7], x[10:13]])
+            slot = self._stored(self._plant_state.Eval(context), buffer, j)
         else:
             start = 1 + (j % self._slots) * _POSE_SIZE
-            truth = buffer[start:start + _POSE_SIZE]
+            slot = buffer[start:start + _POSE_SIZE]
         xi = telemetry_noise(self._key, j, 9) if self._noisy else np.zeros(9)
-        return noisy_pose_sample(truth[0:4], truth[4:7], truth[7:10], xi, **self._noise)
+        return noisy_pose_sample(slot[0:4], slot[4:7], slot[7:10] + slot[10:13], xi,
+                                 **self._noise)
 
     def _calc_state(self, context, output):
         pose = self._pose.Eval(context)
@@ -108,9 +129,9 @@ class StateEstimate(LeafSystem):
     def _update(self, context, state):
         buffer = context.get_discrete_state(0).value().copy()
         n = round(buffer[0]) + 1
-        x = self._plant_state.Eval(context)
         start = 1 + (n % self._slots) * _POSE_SIZE
-        buffer[start:start + _POSE_SIZE] = np.concatenate([x[0:4], x[4:7], x[10:13]])
+        buffer[start:start + _POSE_SIZE] = self._stored(
+            self._plant_state.Eval(context), buffer, n)
         buffer[0] = n
         state.get_mutable_discrete_state(0).set_value(buffer)
 
