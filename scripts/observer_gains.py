@@ -90,6 +90,27 @@ def table(rows: list[dict], sensors: str, scenarios: list[str]) -> list[str]:
     return lines
 
 
+def refuse_bad_arguments(args) -> None:
+    """Exits 2 with one line naming the option when it cannot run, before any run."""
+    import sys
+
+    from hexsep.errors import ConfigError
+    from hexsep.scenario import LoadScenario
+
+    def refuse(line: str) -> None:
+        print(f"error: {line}", file=sys.stderr)
+        sys.exit(2)
+
+    for name, value in (("--seeds", args.seeds), ("--jobs", args.jobs)):
+        if not 1 <= value <= 1000:
+            refuse(f"{name} {value}: allowed: 1 to 1000")
+    for scenario in args.scenarios:
+        try:
+            LoadScenario(scenario)
+        except ConfigError as e:
+            refuse(f"--scenarios: {e}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("out")
@@ -97,6 +118,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
+    refuse_bad_arguments(args)
     cells = [(sc, k, kind, gain, sensors) for sc in args.scenarios for k in range(args.seeds)
              for kind, gain in GRID for sensors in SENSORS]
     start = time.perf_counter()

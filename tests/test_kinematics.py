@@ -54,3 +54,31 @@ def test_express_in_body_is_R_transpose_times_v_per_sample():
     v = RNG.normal(size=(len(R), 3))
     expected = [Ri.T @ vi for Ri, vi in zip(R, v, strict=True)]
     np.testing.assert_allclose(express_in_body(R, v), expected, atol=1e-15)
+
+
+def test_quaternion_product_and_exponential_map_against_drake():
+    """R(a b) = R(a) R(b) and R(exp(r)) = Drake's rotation by |r| about r / |r|; the
+    log map (rotation_vector) takes it back to r."""
+    from pydrake.common.eigen_geometry import AngleAxis
+    from pydrake.math import RotationMatrix
+
+    from hexsep.physics.kinematics import (
+        quaternion_product,
+        rotation_from_quaternion,
+        rotation_quaternion,
+        rotation_vector,
+    )
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        a, b = rng.normal(size=4), rng.normal(size=4)
+        a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+        np.testing.assert_allclose(rotation_from_quaternion(quaternion_product(a, b)),
+                                   rotation_from_quaternion(a) @ rotation_from_quaternion(b),
+                                   atol=1e-12)
+        r = rng.normal(size=3)
+        r *= rng.uniform(0.01, 3.0) / np.linalg.norm(r)
+        R = RotationMatrix(AngleAxis(np.linalg.norm(r), r / np.linalg.norm(r))).matrix()
+        np.testing.assert_allclose(rotation_from_quaternion(rotation_quaternion(r)), R,
+                                   atol=1e-12)
+        np.testing.assert_allclose(rotation_vector(R), r, atol=1e-9)

@@ -238,3 +238,32 @@ def test_the_blocks_update_is_the_pure_functions_composed(kind):
         torque = first_order_step(xd[3:6], rate_torque(w_B, xd[6:9], speeds, inertia=inertia,
                                                        M=M, dt=0.0025), 50.0, 0.0025)
     np.testing.assert_allclose(new, np.r_[expected, torque, w_B], rtol=1e-12, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def flights_by_kind():
+    """wind_45 to 30 s (first contact near 19.7 s) with ideal sensors, once per observer."""
+    from hexsep.scenario import LoadScenario
+    from hexsep.simulate import Simulate
+
+    runs = {}
+    for kind in ("momentum", "hybrid", "acceleration"):
+        s = LoadScenario("wind_45", overrides=[f"{{observer: {{kind: {kind}}}}}",
+                                               "{duration: 30.0}"])
+        runs[kind] = Simulate(s, plots=False, replay_methods=False).series
+    return runs
+
+
+@pytest.mark.parametrize("kind", ["momentum", "hybrid", "acceleration"])
+def test_the_oracle_runs_each_observers_own_dynamics_in_the_loop(flights_by_kind, kind):
+    """With ideal sensors and the plant's own tilt, an observer's own error against the
+    oracle's F_dist_filt is what its model and rates leave (below 0.1 N RMS from the first
+    contact on), while the oracles of two kinds differ by more than that: an oracle running
+    another kind's dynamics would fail this."""
+    series = flights_by_kind[kind]
+    contact = series["t"] >= 19.5
+    own = series["F_obse"][contact] - series["F_dist_filt"][contact]
+    assert np.sqrt(np.mean(np.sum(own**2, axis=1))) < 0.1
+    other = "hybrid" if kind == "momentum" else "momentum"
+    gap = series["F_dist_filt"][contact] - flights_by_kind[other]["F_dist_filt"][contact]
+    assert np.sqrt(np.mean(np.sum(gap**2, axis=1))) > 0.15

@@ -504,21 +504,27 @@ def test_state_estimate_is_held_and_late_by_the_latency(steps_per_sample, latenc
         np.testing.assert_allclose(probed[k, pose], truth[source(k + 1), pose], atol=1e-12)
 
 
+def constant_state_estimate(params: StateEstimateParams, *, seed: int, samples: int):
+    """(x, rows): a StateEstimate fed one constant plant state x (and a zero gyro), its output
+    logged once a sample period for ``samples`` periods (after the latency)."""
+    x = np.concatenate([Q_TILTED, [1.0, 2.0, 3.0], [0.1, 0.2, -0.3], [0.5, -0.5, 0.25]])
+    builder = DiagramBuilder()
+    est = builder.AddSystem(StateEstimate(params, R_BS=np.eye(3), time_step=H, seed=seed))
+    for name, value in (("plant_state", x), ("gyro", np.zeros(3))):
+        source = builder.AddSystem(ConstantVectorSource(value))
+        builder.Connect(source.get_output_port(), est.GetInputPort(name))
+    log = LogVectorOutput(est.get_output_port(), builder, params.sample_period)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo((samples - 1) * params.sample_period + params.latency)
+    return x, log.FindLog(simulator.get_context()).data().T
+
+
 def test_state_estimate_noise_has_the_stated_stds():
     params = StateEstimateParams(sample_period=H, latency=0.0, position_noise=3e-3,
                                  attitude_noise_deg=0.5, velocity_noise=0.02,
                                  velocity_noise_time=0.0)
-    x = np.concatenate([Q_TILTED, [1.0, 2.0, 3.0], [0.1, 0.2, -0.3], [0.5, -0.5, 0.25]])
-    builder = DiagramBuilder()
-    est = builder.AddSystem(StateEstimate(params, R_BS=np.eye(3), time_step=H, seed=11))
-    for name, value in (("plant_state", x), ("gyro", np.zeros(3))):
-        source = builder.AddSystem(ConstantVectorSource(value))
-        builder.Connect(source.get_output_port(), est.GetInputPort(name))
-    log = LogVectorOutput(est.get_output_port(), builder, H)
-    simulator = Simulator(builder.Build())
     n = 3000
-    simulator.AdvanceTo((n - 1) * H)
-    data = log.FindLog(simulator.get_context()).data().T
+    x, data = constant_state_estimate(params, seed=11, samples=n)
     np.testing.assert_allclose(np.linalg.norm(data[:, 0:4], axis=1), 1.0, atol=1e-14)
     R_true = Rotation.from_quat([*x[1:4], x[0]])
     # The error rotation in B, R_WB^T R_WB,est, as a rotation vector [rad].
@@ -542,17 +548,8 @@ def test_state_estimate_velocity_error_is_gauss_markov(steps_per_sample, latency
     params = StateEstimateParams(sample_period=T, latency=latency_steps * H,
                                  position_noise=1e-3, attitude_noise_deg=0.0,
                                  velocity_noise=sigma, velocity_noise_time=tau)
-    x = np.concatenate([Q_TILTED, [1.0, 2.0, 3.0], [0.1, 0.2, -0.3], [0.5, -0.5, 0.25]])
-    builder = DiagramBuilder()
-    est = builder.AddSystem(StateEstimate(params, R_BS=np.eye(3), time_step=H, seed=3))
-    for name, value in (("plant_state", x), ("gyro", np.zeros(3))):
-        source = builder.AddSystem(ConstantVectorSource(value))
-        builder.Connect(source.get_output_port(), est.GetInputPort(name))
-    log = LogVectorOutput(est.get_output_port(), builder, T)
-    simulator = Simulator(builder.Build())
-    n = 6000
-    simulator.AdvanceTo((n - 1) * T + latency_steps * H)
-    data = log.FindLog(simulator.get_context()).data().T[latency_steps + 1:]
+    x, data = constant_state_estimate(params, seed=3, samples=6000)
+    data = data[latency_steps + 1:]  # before the latency has passed: the first sample
     error = data[:, 10:13] - x[10:13]
     a = math.exp(-T / tau)
     lag1 = np.mean([np.corrcoef(error[:-1, i], error[1:, i])[0, 1] for i in range(3)])

@@ -62,6 +62,7 @@ from hexsep.systems.wall import AddWall
 from hexsep.systems.wind import WindSource
 from hexsep.systems.wind_field import WindField
 from hexsep.systems.wrench_observer import WrenchObserver
+from hexsep.validation import run_end
 
 # Signals logged at the separation rate: name -> (subsystem, output port).
 LOGGED_SIGNALS = {
@@ -132,9 +133,7 @@ class ClosedLoop:
 
 def _end_time(scenario: Scenario) -> float:
     """Simulated duration [s] of ``scenario``: its own, or the whole trajectory when it is 0."""
-    if scenario.duration > 0:
-        return scenario.duration
-    return float(phase_start_times(scenario.trajectory)[-1])
+    return run_end(scenario)
 
 
 def MakeClosedLoop(scenario: Scenario, *, meshcat=None) -> ClosedLoop:

@@ -538,14 +538,19 @@ def validate_inner_loop(i: InnerLoopParams, *, period: float,
 
 
 MAX_SENSOR_NOISE = {  # what a working sensor of each kind can be worse than, and still fly
-    "imu.accel_noise_density": 0.1, "imu.gyro_noise_density": 0.01,
-    "imu.accel_bias": 2.0, "imu.gyro_bias": 0.2,
-    "imu.accel_bias_walk": 0.1, "imu.gyro_bias_walk": 0.05, "imu.vibration": 100.0,
-    "state_estimate.position_noise": 0.1, "state_estimate.attitude_noise_deg": 10.0,
-    "state_estimate.velocity_noise": 1.0, "state_estimate.velocity_noise_time": 10.0,
-    "esc.noise": 100.0,
+    "imu.accel_noise_density": (0.1, "m/s^2/sqrt(Hz)"),
+    "imu.gyro_noise_density": (0.01, "rad/s/sqrt(Hz)"),
+    "imu.accel_bias": (2.0, "m/s^2"), "imu.gyro_bias": (0.2, "rad/s"),
+    "imu.accel_bias_walk": (0.1, "m/s^3/sqrt(Hz)"),
+    "imu.gyro_bias_walk": (0.05, "rad/s^2/sqrt(Hz)"),
+    "imu.vibration": (100.0, "m/s^2"),
+    "state_estimate.position_noise": (0.1, "m"),
+    "state_estimate.attitude_noise_deg": (10.0, "deg"),
+    "state_estimate.velocity_noise": (1.0, "m/s"),
+    "state_estimate.velocity_noise_time": (10.0, "s"),
+    "esc.noise": (100.0, "rad/s"),
 }
-"""Upper bounds of the sensors' noise fields (their units as in the dataclasses)."""
+"""Upper bounds and units of the sensors' noise fields."""
 
 MAX_SENSOR_PERIOD = 1.0
 """[s] the slowest sample period a sensor may have."""
@@ -563,12 +568,12 @@ def validate_sensors(p: SensorParams, *, time_step: float, end: float,
     false: an ideal sensor reads at every step, whatever its stated rate)."""
     if not isinstance(p.ideal, bool):
         raise ConfigError(f"{prefix}.ideal must be true or false, got {p.ideal!r}")
-    for name, bound in MAX_SENSOR_NOISE.items():
+    for name, (bound, unit) in MAX_SENSOR_NOISE.items():
         section, field_name = name.split(".")
         value = getattr(getattr(p, section), field_name)
         if not (isinstance(value, (int, float)) and not isinstance(value, bool)
                 and math.isfinite(value) and 0.0 <= value <= bound):
-            raise ConfigError(f"{prefix}.{name} {value!r}: allowed: 0 to {bound:g}")
+            raise ConfigError(f"{prefix}.{name} {value!r}: allowed: 0 to {bound:g} {unit}")
     for section in ("imu", "state_estimate", "esc"):
         period = getattr(p, section).sample_period
         if not (isinstance(period, (int, float)) and math.isfinite(period)
@@ -609,10 +614,13 @@ def validate_sensors(p: SensorParams, *, time_step: float, end: float,
 def _check_steps(value, time_step: float, name: str, *, minimum: int) -> None:
     """Raises ConfigError unless ``value`` [s] is a whole number (>= ``minimum``) of plant
     steps ``time_step`` [s]."""
+    from hexsep.physics.sensing import whole_steps
+
     if not (isinstance(value, (int, float)) and math.isfinite(value)):
         raise ConfigError(f"{name} {value!r}: allowed: a finite number of seconds")
     steps = value / time_step
-    if round(steps) < minimum or abs(steps - round(steps)) > 1e-9 * max(steps, 1.0):
+    k = whole_steps(value, time_step)
+    if k is None or k < minimum:
         raise ConfigError(
             f"{name} {value:g} s is not a whole number of plant steps ({steps:.4g} of "
             f"plant.time_step {time_step:g} s); allowed: k * {time_step:g} s, k >= {minimum}")

@@ -325,7 +325,7 @@ def check_exact_estimator(s: Scenario, given: set[str]) -> None:
 def ValidateScenario(s: Scenario) -> None:
     """Raises ConfigError naming the first out-of-range field of ``s``."""
     from hexsep.physics.allocation import allocation_inverse, hexarotor_allocation
-    from hexsep.validation import check_finite, check_runnable
+    from hexsep.validation import check_finite, check_runnable, run_end
 
     check_finite(s)
     validate_hexarotor(s.hexarotor)
@@ -362,7 +362,7 @@ def ValidateScenario(s: Scenario) -> None:
     if max(s.observer.gain) * c.period >= 1.0:
         raise ConfigError("observer.gain * controller.period must be < 1 for a stable observer")
     validate_observer(s.observer, period=c.period)
-    validate_sensors(s.sensors, time_step=s.plant.time_step, end=_run_end(s))
+    validate_sensors(s.sensors, time_step=s.plant.time_step, end=run_end(s))
     slowest = max(s.sensors.state_estimate.sample_period, s.sensors.esc.sample_period)
     if not s.sensors.ideal and s.separation.sample_period < slowest - 1e-12:
         raise ConfigError(
@@ -425,13 +425,6 @@ def validate_observer(o: ObserverParams, *, period: float) -> None:
     if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 < k * period < 1.0):
         raise ConfigError(f"observer.acceleration_gain {k!r} [1/s]: allowed: above 0 and below "
                           f"1 / controller.period = {1.0 / period:g} 1/s (a stable filter)")
-
-
-def _run_end(s: Scenario) -> float:
-    """[s] the run's end: its duration, or the whole trajectory when that is 0."""
-    from hexsep.physics.trajectory import phase_start_times
-
-    return s.duration if s.duration > 0 else float(phase_start_times(s.trajectory)[-1])
 
 
 def believed_model(s: Scenario, *, exact: bool | None = None) -> EstimatorParams:

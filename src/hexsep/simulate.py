@@ -93,7 +93,8 @@ def collect_series(loop: ClosedLoop, context) -> dict:
     x_true = data["state"]
     x = data["sensed_state"]
     R_WB = np.array([rotation_from_quaternion(q) for q in x[:, 0:4]]).reshape(n, 3, 3)
-    R_WB_true = np.array([rotation_from_quaternion(q) for q in x_true[:, 0:4]]).reshape(n, 3, 3)
+    R_WB_true = R_WB if np.array_equal(x[:, 0:4], x_true[:, 0:4]) else np.array(
+        [rotation_from_quaternion(q) for q in x_true[:, 0:4]]).reshape(n, 3, 3)  # ideal: equal
     # Row by row with the separator block's own function, so the log equals its inputs.
     velocities = np.array([body_velocities(row) for row in x]).reshape(n, 2, 3)
     return {

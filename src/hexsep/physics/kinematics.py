@@ -56,3 +56,25 @@ def rotation_vector(R: np.ndarray) -> np.ndarray:
 def express_in_body(R_WB: np.ndarray, v_W: np.ndarray) -> np.ndarray:
     """v_B = R_WB^T v_W for a stack of rotations (n, 3, 3) and vectors (n, 3)."""
     return np.einsum("nji,nj->ni", R_WB, v_W)
+
+
+def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The Hamilton product a b of quaternions (w, x, y, z): R(a b) = R(a) R(b)."""
+    aw, ax, ay, az = np.asarray(a, dtype=float).tolist()
+    bw, bx, by, bz = np.asarray(b, dtype=float).tolist()
+    return np.array([
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ])
+
+
+def rotation_quaternion(r: np.ndarray) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) of the rotation by |r| [rad] about r / |r|
+    (the exponential map of the rotation vector r; :func:`rotation_vector` is its log)."""
+    r = np.asarray(r, dtype=float)
+    angle = float(np.linalg.norm(r))
+    if angle < 1e-12:
+        return np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]])
+    return np.concatenate([[math.cos(0.5 * angle)], math.sin(0.5 * angle) / angle * r])

@@ -24,11 +24,22 @@ import math
 
 import numpy as np
 
+from hexsep.physics.kinematics import quaternion_product, rotation_quaternion
+
 DSHOT_MANTISSA_MAX = 511
 """Largest 9-bit mantissa of a DShot eRPM telemetry frame."""
 
 DSHOT_EXPONENT_MAX = 7
 """Largest 3-bit exponent of a DShot eRPM telemetry frame."""
+
+
+def whole_steps(value: float, time_step: float) -> int | None:
+    """``value`` [s] as a whole number of plant steps ``time_step`` [s], or None when it is
+    not one (to 1e-9 of the ratio): a sensor reads the plant, whose state changes once a
+    step, so its sample period and latency are counted in steps."""
+    steps = value / time_step
+    k = round(steps)
+    return k if abs(steps - k) <= 1e-9 * max(steps, 1.0) else None
 
 
 def lowpass_decay(cutoff_hz: float, period: float) -> float:
@@ -142,28 +153,6 @@ def dshot_speed(speed: float, pole_pairs: int) -> float:
     if speed == 0.0:
         return 0.0
     return dshot_decode(*dshot_encode(dshot_period_us(speed, pole_pairs)), pole_pairs)
-
-
-def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The Hamilton product a b of quaternions (w, x, y, z): R(a b) = R(a) R(b)."""
-    aw, ax, ay, az = np.asarray(a, dtype=float).tolist()
-    bw, bx, by, bz = np.asarray(b, dtype=float).tolist()
-    return np.array([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ])
-
-
-def rotation_quaternion(rotation_vector: np.ndarray) -> np.ndarray:
-    """The unit quaternion (w, x, y, z) of the rotation by |r| [rad] about r / |r|
-    (the exponential map of the rotation vector r)."""
-    r = np.asarray(rotation_vector, dtype=float)
-    angle = float(np.linalg.norm(r))
-    if angle < 1e-12:
-        return np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]])
-    return np.concatenate([[math.cos(0.5 * angle)], math.sin(0.5 * angle) / angle * r])
 
 
 def noisy_pose_sample(

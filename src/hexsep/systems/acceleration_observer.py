@@ -157,7 +157,7 @@ class AccelerationObserver(LeafSystem):
         w_B = (r00 * ox + r10 * oy + r20 * oz, r01 * ox + r11 * oy + r21 * oz,
                r02 * ox + r12 * oy + r22 * oz)
         speeds = self._speeds.Eval(context)
-        W_p = (self._M @ (np.abs(speeds) * speeds)).tolist()
+        W_p = (self._M @ (speeds * speeds)).tolist()  # |w| w = w w: sensed speeds are >= 0
         f_B = (self._R_BS @ self._accel.Eval(context)).tolist()
         c = _cross(w_B, _cross(w_B, self._p_BS_floats))
         m, dt, K_a = self._mass, self._dt, self._K_a

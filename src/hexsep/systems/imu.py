@@ -42,6 +42,7 @@ from hexsep.physics.sensing import (
     lowpass_step,
     rotor_disc_bases,
     rotor_vibration,
+    whole_steps,
 )
 from hexsep.systems.caching import DeclareArrayCache
 
@@ -111,11 +112,11 @@ class ImuReadout(LeafSystem):
         if not time_step > 0.0:
             raise ValueError(f"the IMU readout samples a discrete plant: time_step must be > 0 "
                              f"[s], got {time_step}")
-        steps = params.sample_period / time_step
-        if abs(steps - round(steps)) > 1e-9 * max(steps, 1.0) or round(steps) < 1:
+        steps = whole_steps(params.sample_period, time_step)
+        if steps is None or steps < 1:
             raise ValueError(f"imu.sample_period {params.sample_period:g} s must be a whole "
                              f"number of plant steps {time_step:g} s")
-        self._steps_per_sample = round(steps)
+        self._steps_per_sample = steps
         self._h = float(time_step)
         self._R_SB = np.asarray(R_SB, dtype=float)
         period = params.sample_period
@@ -207,8 +208,15 @@ class ImuReadout(LeafSystem):
         return state.copy()
 
     def _update(self, context, state):
-        state.get_mutable_discrete_state(0).set_value(
-            self._step(context.get_discrete_state(0).value(), *self._inputs(context)))
+        current = context.get_discrete_state(0).value()
+        if (round(current[0]) + 1) % self._steps_per_sample == 0:
+            # A sample step: the readers' cache has already made this step; only the speeds
+            # it stores for the next step's phase are the input's.
+            new = self._sample.Eval(context).copy()
+            new[_W_PREV] = self._speeds.Eval(context)
+        else:
+            new = self._step(current, *self._inputs(context))
+        state.get_mutable_discrete_state(0).set_value(new)
 
 
 class Imu(Diagram):

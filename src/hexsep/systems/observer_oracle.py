@@ -23,12 +23,11 @@ observer does.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Multiplexer
 
+from hexsep.physics.sensing import lowpass_decay
 from hexsep.systems.wrench_observer import observer_step
 
 
@@ -54,7 +53,7 @@ def observer_force_stages(*, kind: str, momentum_gain, acceleration_gain: float,
         return [tuple(float(k) for k in list(momentum_gain)[3:])]
     stages = []
     if imu_cutoff_hz is not None:
-        k = (1.0 - math.exp(-2.0 * math.pi * imu_cutoff_hz * period)) / period
+        k = (1.0 - lowpass_decay(imu_cutoff_hz, period)) / period
         stages.append((k, k, k))
     return stages + [(float(acceleration_gain),) * 3]
 

@@ -12,21 +12,13 @@ reference beside the headline, as ``estimator: {exact: true}`` is for the model.
 
 from __future__ import annotations
 
-import numpy as np
-from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PassThrough
 
 from hexsep.params import SensorParams
 from hexsep.systems.esc_telemetry import EscTelemetry
-from hexsep.systems.imu import Imu
+from hexsep.systems.imu import Imu, MakeX_BS
 from hexsep.systems.state_estimate import StateEstimate
-
-
-def mounting_rotation(rpy_BS_deg) -> np.ndarray:
-    """R_BS of the IMU's mounting (roll, pitch, yaw [deg] of S in B)."""
-    return RollPitchYaw(np.radians(np.asarray(rpy_BS_deg, dtype=float))).ToRotationMatrix(
-    ).matrix()
 
 
 class Sensors(Diagram):
@@ -54,7 +46,7 @@ class Sensors(Diagram):
     def __init__(self, params: SensorParams, *, body, hover_speed: float, tilt_deg: float,
                  time_step: float, seed: int, imu: bool = False):
         super().__init__()
-        self.R_BS = mounting_rotation(params.imu.rpy_BS_deg)
+        self.R_BS = MakeX_BS(params.imu).rotation().matrix()
         self.ideal = params.ideal
         self.has_imu = imu or not params.ideal
         builder = DiagramBuilder()

@@ -22,13 +22,13 @@ from pydrake.systems.framework import LeafSystem
 from hexsep.params import StateEstimateParams
 from hexsep.physics.kinematics import rotation_from_quaternion
 from hexsep.physics.noise import telemetry_noise
-from hexsep.physics.sensing import noisy_pose_sample
+from hexsep.physics.sensing import noisy_pose_sample, whole_steps
 from hexsep.systems.caching import DeclareArrayCache
 
 STATE_ESTIMATE_NOISE_KEY = 0x5EED_0012
 """Mixed into the scenario seed for the state estimate's noise."""
 
-_POSE_SIZE = 13  # q_WB (w, x, y, z), p_WB, v_WB_W and the velocity error of one stored step
+_POSE_SIZE = 13  # the noisy q_WB (w, x, y, z), p_WB, v_WB_W and the velocity error of a step
 
 
 class StateEstimate(LeafSystem):
@@ -36,7 +36,7 @@ class StateEstimate(LeafSystem):
 
     ``state`` has the plant state's layout, 13: [q_WB (w, x, y, z); p_WB [m]; w_WB_W [rad/s];
     v_WB_W [m/s]]. Every plant step h (``time_step``) an unrestricted update, in the phase of
-    the discrete plant's own step, stores the plant's q, p, v of that step n in a ring buffer
+    the discrete plant's own step, stores the noisy q, p, v of that step n in a ring buffer
     of L + T / h - 1 steps (L = latency / h, at least one). An output shows, for the plant step
     P its context shows, the step j = s - L, s the latest multiple of T / h up to P (j >= 0:
     before the first sample has aged L steps, the first): held for T, L steps late. With
@@ -104,21 +104,21 @@ class StateEstimate(LeafSystem):
         return self._a * previous + math.sqrt(1.0 - self._a**2) * sigma * xi[6:9]
 
     def _stored(self, x: np.ndarray, buffer: np.ndarray, n: int) -> np.ndarray:
-        """The slot of plant step n: its truth (q, p, v) and its velocity error."""
+        """The slot of plant step n: its noisy pose and velocity (q, p, v; the noise a pure
+        function of (seed, n), the velocity's error the Gauss-Markov process) and that error,
+        which the next step's continues."""
         xi = telemetry_noise(self._key, n, 9) if self._noisy else np.zeros(9)
-        return np.concatenate([x[0:4], x[4:7], x[10:13], self._velocity_error(buffer, n, xi)])
+        e = self._velocity_error(buffer, n, xi)
+        return np.concatenate([
+            noisy_pose_sample(x[0:4], x[4:7], x[10:13] + e, xi, **self._noise), e])
 
     def _calc_pose(self, context) -> np.ndarray:
         buffer = context.get_discrete_state(0).value()
         j = self.sample_step(context)
-        if j > round(buffer[0]):
-            slot = self._stored(self._plant_state.Eval(context), buffer, j)
-        else:
-            start = 1 + (j % self._slots) * _POSE_SIZE
-            slot = buffer[start:start + _POSE_SIZE]
-        xi = telemetry_noise(self._key, j, 9) if self._noisy else np.zeros(9)
-        return noisy_pose_sample(slot[0:4], slot[4:7], slot[7:10] + slot[10:13], xi,
-                                 **self._noise)
+        if j > round(buffer[0]):  # the plant has stepped, this block not yet: from the input
+            return self._stored(self._plant_state.Eval(context), buffer, j)[:10]
+        start = 1 + (j % self._slots) * _POSE_SIZE
+        return buffer[start:start + 10].copy()
 
     def _calc_state(self, context, output):
         pose = self._pose.Eval(context)
@@ -137,9 +137,10 @@ class StateEstimate(LeafSystem):
 
 
 def _whole_steps(value: float, time_step: float, name: str, *, minimum: int) -> int:
-    """``value`` [s] as a whole number of plant steps; ValueError otherwise."""
-    steps = value / time_step
-    if abs(steps - round(steps)) > 1e-9 * max(steps, 1.0) or round(steps) < minimum:
+    """``value`` [s] as a whole number of plant steps (:func:`whole_steps`); ValueError
+    otherwise."""
+    steps = whole_steps(value, time_step)
+    if steps is None or steps < minimum:
         raise ValueError(f"{name} {value:g} s must be a whole number (>= {minimum}) of plant "
                          f"steps {time_step:g} s")
-    return round(steps)
+    return steps
